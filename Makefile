@@ -1,0 +1,23 @@
+# Two commands on a fresh machine: `make demo` (train + evaluate the default tracker) and
+# `make test`. Both create .venv and install pathtrack into it on first use.
+VENV ?= .venv
+PYTHON ?= python3
+BIN := $(VENV)/bin
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $@
+
+.PHONY: install demo test bench
+install: $(BIN)/.installed
+
+demo: $(BIN)/.installed
+	$(BIN)/pathtrack demo
+
+test: $(BIN)/.installed
+	$(BIN)/python -m pytest -q
+
+bench: $(BIN)/.installed
+	$(BIN)/python benchmarks/run.py
