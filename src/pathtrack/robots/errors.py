@@ -1,0 +1,10 @@
+"""The one exception the robots package raises for a model file that cannot be used."""
+
+from __future__ import annotations
+
+
+class RobotModelError(ValueError):
+    """A robot's MJCF/URDF file fails to load or compile, or lacks a joint/site/body its spec names.
+
+    The message always names the file and, where it helps, what the file does contain.
+    """

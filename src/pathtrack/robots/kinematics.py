@@ -1,0 +1,120 @@
+"""End-point kinematics of an arm on a compiled MuJoCo model: position, Jacobian, damped-least-squares IK.
+
+Used by the Jacobian baseline, by the environment (end-point observations) and to find the
+arms' home configurations. It runs on a private ``MjData`` so that asking "where would the
+end point be at q?" never disturbs a running simulation.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from pathtrack.robots.errors import RobotModelError
+from pathtrack.robots.spec import RobotSpec
+
+#: Largest joint-space step (rad, 2-norm) one IK iteration may take: keeps DLS on the seed's solution branch.
+MAX_IK_STEP = 0.25
+
+
+class Kinematics:
+    """Translational kinematics of ``spec``'s end-effector site (xy only for planar arms)."""
+
+    def __init__(self, model: mujoco.MjModel, spec: RobotSpec) -> None:
+        self.model = model
+        self.spec = spec
+        self.data = mujoco.MjData(model)
+        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, spec.ee_site)
+        if self.site_id < 0:
+            raise RobotModelError(f"robot {spec.name!r}: model has no end-effector site {spec.ee_site!r}")
+        # Addresses come from the joint names: a user model's qpos need not start with the arm.
+        joint_ids = []
+        for name in spec.joint_names:
+            joint_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+            if joint_id < 0:
+                raise RobotModelError(f"robot {spec.name!r}: model has no joint {name!r}")
+            if int(model.jnt_type[joint_id]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                raise RobotModelError(f"robot {spec.name!r}: joint {name!r} is not a hinge or slide joint")
+            joint_ids.append(joint_id)
+        self.qpos_adr = model.jnt_qposadr[joint_ids].copy()
+        self.dof_adr = model.jnt_dofadr[joint_ids].copy()
+        self.lower = spec.lower
+        self.upper = spec.upper
+        self.task_dim = spec.task_dim
+        self._jacp = np.zeros((3, model.nv))
+
+    def _forward(self, q: Sequence[float]) -> None:
+        self.data.qpos[self.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def position(self, q: Sequence[float]) -> np.ndarray:
+        """End-point position at joint configuration ``q``, shape (task_dim,)."""
+        self._forward(q)
+        return self.data.site_xpos[self.site_id, : self.task_dim].copy()
+
+    def jacobian(self, q: Sequence[float]) -> np.ndarray:
+        """Translational Jacobian d(position)/dq at ``q``, shape (task_dim, dof)."""
+        self._forward(q)
+        mujoco.mj_comPos(self.model, self.data)  # mj_jacSite needs cdof, which mj_comPos computes
+        mujoco.mj_jacSite(self.model, self.data, self._jacp, None, self.site_id)
+        return self._jacp[: self.task_dim][:, self.dof_adr].copy()
+
+    def dls_step(self, q: Sequence[float], target: Sequence[float], damping: float = 1e-2) -> np.ndarray:
+        """Damped-least-squares joint step towards ``target``: J^T (J J^T + damping^2 I)^-1 (target - p).
+
+        The damping bounds the step near singularities, where a pseudo-inverse would explode.
+        """
+        error = np.asarray(target, dtype=float) - self.position(q)
+        jac = self.jacobian(q)
+        gram = jac @ jac.T + damping**2 * np.eye(self.task_dim)
+        return jac.T @ np.linalg.solve(gram, error)
+
+    def solve_ik(
+        self,
+        target: Sequence[float],
+        q0: Sequence[float],
+        tol: float = 1e-4,
+        max_iters: int = 200,
+        damping: float = 1e-2,
+    ) -> tuple[np.ndarray, bool, float]:
+        """Iterate DLS steps from ``q0``, clamped to the joint limits, until the end point is within ``tol`` m.
+
+        Returns ``(q, converged, error)``; ``error`` is the final end-point distance (m).
+        """
+        target = np.asarray(target, dtype=float)
+        if target.shape != (self.task_dim,):
+            raise ValueError(f"robot {self.spec.name!r}: IK target must have {self.task_dim} coordinates, got {target.shape}")
+        q = np.clip(np.asarray(q0, dtype=float), self.lower, self.upper)
+        error = float(np.linalg.norm(target - self.position(q)))
+        for _ in range(max_iters):
+            if error < tol:
+                break
+            step = self.dls_step(q, target, damping)
+            norm = np.linalg.norm(step)
+            if norm > MAX_IK_STEP:
+                step *= MAX_IK_STEP / norm
+            q = np.clip(q + step, self.lower, self.upper)
+            error = float(np.linalg.norm(target - self.position(q)))
+        return q, error < tol, error
+
+
+def find_home(
+    kinematics: Kinematics,
+    end_point: Sequence[float],
+    seed: Sequence[float],
+    decimals: int = 6,
+) -> tuple[float, ...]:
+    """Home configuration putting the end point at ``end_point``: IK from ``seed``, rounded to ``decimals``.
+
+    DLS moves the least it can from the seed, so a natural, non-singular seed posture gives a
+    natural home. This is how the library's homes were found (see docs/robots.md).
+    """
+    q, converged, error = kinematics.solve_ik(end_point, seed, tol=1e-10, max_iters=2000, damping=1e-3)
+    if not converged:
+        raise ValueError(
+            f"robot {kinematics.spec.name!r}: no configuration near seed {tuple(seed)} reaches {tuple(end_point)} "
+            f"(closest {error:.3g} m away)"
+        )
+    return tuple(round(float(v), decimals) + 0.0 for v in q)

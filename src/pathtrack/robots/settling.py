@@ -1,0 +1,136 @@
+"""Joint-step response of an arm under its PID gains: the check that the gains are fit for the 2 ms physics loop.
+
+Protocol (what docs/robots.md reports and tests/test_pid_settling.py asserts):
+
+1. build the arm with the given payload, put it at home at rest, and let the PID hold the home
+   reference for ``hold_s`` seconds (the integral term learns the gravity load);
+2. step the reference of every joint at once by ``step_rad``;
+3. run ``measure_s`` seconds at the physics rate - ``tau = pid.run_controller(q, dq)``,
+   ``ctrl = tau``, ``mj_step`` - and measure, per joint:
+
+   * settling time: time after the step at which ``|q_ref - q|`` enters the band ``band_rad``
+     (default 0.005 rad, i.e. 5 % of the 0.1 rad step) for good;
+   * steady-state error: ``|q_ref - q|`` at the end (1 s after the step);
+   * torque use: peak ``|tau| / limit``, the number of physics steps at the limit, and the number
+     of jumps from one torque limit to the opposite one (one is an accelerate-then-brake; more
+     would be chattering).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from pathtrack.control.pid import PIDController
+from pathtrack.robots.errors import RobotModelError
+from pathtrack.robots.scene import build_model
+from pathtrack.robots.spec import RobotSpec
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """Per-joint figures of one step experiment (arrays have one entry per joint)."""
+
+    robot: str
+    payload_kg: float
+    step_rad: float
+    band_rad: float
+    settling_time: np.ndarray  # s; inf if never settled within the measurement window
+    steady_state_error: np.ndarray  # rad
+    peak_torque_ratio: np.ndarray  # max |tau| / torque limit after the step
+    saturated_steps: np.ndarray  # physics steps with |tau| at the limit
+    limit_flips: np.ndarray  # jumps between +limit and -limit
+    peak_velocity: np.ndarray  # rad/s, max |dq| after the step
+
+    @property
+    def max_settling_time(self) -> float:
+        return float(self.settling_time.max())
+
+    @property
+    def max_steady_state_error(self) -> float:
+        return float(self.steady_state_error.max())
+
+
+def actuator_ids(model: mujoco.MjModel, spec: RobotSpec) -> np.ndarray:
+    """Index of the actuator driving each of the spec's joints, in joint order."""
+    ids = []
+    for name in spec.joint_names:
+        joint_id = model.joint(name).id
+        matches = [
+            a
+            for a in range(model.nu)
+            if int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT) and model.actuator_trnid[a, 0] == joint_id
+        ]
+        if not matches:
+            raise RobotModelError(f"robot model {spec.mjcf} has no actuator on joint {name!r}")
+        ids.append(matches[0])
+    return np.array(ids)
+
+
+def step_response(
+    spec: RobotSpec,
+    payload_kg: float = 0.0,
+    step_rad: float = 0.1,
+    hold_s: float = 1.0,
+    measure_s: float = 1.0,
+    band_rad: float = 0.005,
+) -> StepResponse:
+    """Hold ``spec`` at home, step every joint reference by ``step_rad`` and measure the response."""
+    model = build_model(spec, payload_kg=payload_kg)
+    data = mujoco.MjData(model)
+    qadr = np.array([model.joint(n).qposadr[0] for n in spec.joint_names])
+    vadr = np.array([model.joint(n).dofadr[0] for n in spec.joint_names])
+    act = actuator_ids(model, spec)
+    dt = model.opt.timestep
+    limit = spec.torque_limit
+
+    data.qpos[qadr] = spec.home
+    mujoco.mj_forward(model, data)
+    pid = PIDController(spec.pid, limit, dt)
+    pid.reset(spec.home)
+
+    def step() -> np.ndarray:
+        tau = pid.run_controller(data.qpos[qadr], data.qvel[vadr])
+        data.ctrl[act] = tau
+        mujoco.mj_step(model, data)
+        return tau
+
+    for _ in range(round(hold_s / dt)):
+        step()
+
+    reference = spec.home + step_rad
+    pid.set_goal(reference)
+    n = round(measure_s / dt)
+    errors = np.empty((n, spec.dof))
+    torques = np.empty((n, spec.dof))
+    velocities = np.empty((n, spec.dof))
+    for k in range(n):
+        torques[k] = step()
+        errors[k] = np.abs(reference - data.qpos[qadr])
+        velocities[k] = data.qvel[vadr]
+
+    outside = errors > band_rad
+    settling = np.full(spec.dof, np.inf)
+    for j in range(spec.dof):
+        if not outside[-1, j]:
+            last_outside = np.flatnonzero(outside[:, j])
+            settling[j] = 0.0 if last_outside.size == 0 else (last_outside[-1] + 1) * dt
+    at_limit = np.sign(torques) * (np.abs(torques) >= limit * (1 - 1e-9))
+    flips = np.zeros(spec.dof, dtype=int)
+    for j in range(spec.dof):
+        signs = at_limit[:, j][at_limit[:, j] != 0]
+        flips[j] = int(np.count_nonzero(np.diff(signs)))
+    return StepResponse(
+        robot=spec.name,
+        payload_kg=float(payload_kg),
+        step_rad=float(step_rad),
+        band_rad=float(band_rad),
+        settling_time=settling,
+        steady_state_error=errors[-1],
+        peak_torque_ratio=np.abs(torques).max(axis=0) / limit,
+        saturated_steps=np.count_nonzero(at_limit, axis=0),
+        limit_flips=flips,
+        peak_velocity=np.abs(velocities).max(axis=0),
+    )
