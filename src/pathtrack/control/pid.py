@@ -1,0 +1,62 @@
+"""Joint-space PID torque controller: the low-level layer under every policy and baseline.
+
+The policy (or the Jacobian baseline) never commands torques. It moves a joint *reference*
+(see :mod:`pathtrack.control.references`); this controller turns the reference into joint
+torques at the physics rate, as in the paper's Figure 1:
+
+    tau = Kp (q_ref - q) + Ki * integral(q_ref - q) dt + Kd (dq_ref - dq)
+
+Torques saturate at the arm's published limits. Anti-windup is two-fold: the integral is
+clamped so that its term alone never exceeds the torque limit, and it stops accumulating
+while the output is saturated in the direction the error pushes (conditional integration).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pathtrack.robots.spec import PIDGains
+
+
+class PIDController:
+    """Per-joint PID with torque saturation and anti-windup (robosuite-style ``set_goal`` / ``run_controller``)."""
+
+    def __init__(self, gains: PIDGains, torque_limit: np.ndarray, dt: float) -> None:
+        self.kp = np.asarray(gains.kp, dtype=float)
+        self.ki = np.asarray(gains.ki, dtype=float)
+        self.kd = np.asarray(gains.kd, dtype=float)
+        self.torque_limit = np.asarray(torque_limit, dtype=float)
+        if self.torque_limit.shape != self.kp.shape:
+            raise ValueError(f"torque_limit has {self.torque_limit.size} entries for {self.kp.size} joints")
+        if dt <= 0:
+            raise ValueError(f"controller dt must be positive, got {dt}")
+        self.dt = float(dt)
+        # |Ki * integral| <= torque limit; joints with Ki == 0 keep a zero integral.
+        with np.errstate(divide="ignore"):
+            self.integral_limit = np.where(self.ki > 0, self.torque_limit / np.maximum(self.ki, 1e-300), 0.0)
+        self.integral = np.zeros_like(self.kp)
+        self.q_ref = np.zeros_like(self.kp)
+        self.dq_ref = np.zeros_like(self.kp)
+
+    def reset(self, q_ref: np.ndarray, dq_ref: np.ndarray | None = None) -> None:
+        """Start from rest at ``q_ref`` with an empty integral."""
+        self.integral[:] = 0.0
+        self.set_goal(q_ref, dq_ref)
+
+    def set_goal(self, q_ref: np.ndarray, dq_ref: np.ndarray | None = None) -> None:
+        self.q_ref[:] = q_ref
+        if dq_ref is None:
+            self.dq_ref[:] = 0.0
+        else:
+            self.dq_ref[:] = dq_ref
+
+    def run_controller(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """One physics step: the saturated torque for the current joint state."""
+        error = self.q_ref - q
+        unsaturated = self.kp * error + self.ki * self.integral + self.kd * (self.dq_ref - dq)
+        tau = np.clip(unsaturated, -self.torque_limit, self.torque_limit)
+        # Integrate only where the output is not pinned at a limit in the direction of the error.
+        pinned = (tau != unsaturated) & (np.sign(error) == np.sign(unsaturated))
+        self.integral += np.where(pinned, 0.0, error * self.dt)
+        np.clip(self.integral, -self.integral_limit, self.integral_limit, out=self.integral)
+        return tau

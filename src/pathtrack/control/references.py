@@ -1,0 +1,70 @@
+"""Joint references moved by the policy: the paper's two command modes.
+
+* **position**: each control step adds an increment of at most ``max_increment`` rad
+  (paper: 0.05 rad) to the joint position reference; the velocity reference is zero.
+* **velocity**: each control step adds an increment of at most ``max_increment`` rad/s
+  (paper: 0.8 rad/s) to the joint velocity reference; between control steps the position
+  reference integrates it at the physics rate, so the PID tracks a moving set-point with
+  velocity feed-forward instead of letting position drift.
+
+Both references are clamped: positions to the joint limits, velocities to the joint velocity
+limits (a velocity reference that would push a position past its limit is zeroed).
+Actions arrive normalised to [-1, 1] per joint.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+
+import numpy as np
+
+
+class ControlMode(str, Enum):
+    POSITION = "position"
+    VELOCITY = "velocity"
+
+
+#: The paper's per-step increment bounds (section 4.2, item 1).
+PAPER_MAX_INCREMENT = {ControlMode.POSITION: 0.05, ControlMode.VELOCITY: 0.8}
+
+
+class IncrementalReference:
+    """Joint position/velocity reference that a normalised action increments once per control step."""
+
+    def __init__(
+        self,
+        mode: ControlMode | str,
+        max_increment: float,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        velocity_limit: np.ndarray,
+    ) -> None:
+        self.mode = ControlMode(mode)
+        if max_increment <= 0:
+            raise ValueError(f"max_increment must be positive, got {max_increment}")
+        self.max_increment = float(max_increment)
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        self.velocity_limit = np.asarray(velocity_limit, dtype=float)
+        self.q_ref = np.zeros_like(self.lower)
+        self.dq_ref = np.zeros_like(self.lower)
+
+    def reset(self, q: np.ndarray) -> None:
+        self.q_ref[:] = q
+        self.dq_ref[:] = 0.0
+
+    def apply(self, action: np.ndarray) -> None:
+        """Apply one control step's normalised increment (clipped to [-1, 1])."""
+        increment = self.max_increment * np.clip(action, -1.0, 1.0)
+        if self.mode is ControlMode.POSITION:
+            np.clip(self.q_ref + increment, self.lower, self.upper, out=self.q_ref)
+        else:
+            np.clip(self.dq_ref + increment, -self.velocity_limit, self.velocity_limit, out=self.dq_ref)
+
+    def advance(self, dt: float) -> None:
+        """Advance by one physics step: in velocity mode the position reference integrates."""
+        if self.mode is ControlMode.VELOCITY:
+            self.q_ref += self.dq_ref * dt
+            at_limit = (self.q_ref <= self.lower) & (self.dq_ref < 0) | (self.q_ref >= self.upper) & (self.dq_ref > 0)
+            self.dq_ref[at_limit] = 0.0
+            np.clip(self.q_ref, self.lower, self.upper, out=self.q_ref)
