@@ -1,0 +1,27 @@
+"""Path-tracking metrics: pure functions over recorded arrays (see :mod:`pathtrack.metrics.tracking`)."""
+
+from __future__ import annotations
+
+from pathtrack.metrics.tracking import (
+    contact_steps,
+    final_distance,
+    max_tracking_error,
+    mean_path_deviation,
+    mean_tracking_error,
+    mechanical_energy,
+    path_deviation,
+    smoothness,
+    tracking_errors,
+)
+
+__all__ = [
+    "contact_steps",
+    "final_distance",
+    "max_tracking_error",
+    "mean_path_deviation",
+    "mean_tracking_error",
+    "mechanical_energy",
+    "path_deviation",
+    "smoothness",
+    "tracking_errors",
+]
