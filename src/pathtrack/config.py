@@ -1,0 +1,302 @@
+"""Typed, validated configuration, loadable from YAML/JSON and saved next to every result.
+
+Every default is the paper's number where the paper gives one; where it is silent the choice
+is documented in ``docs/paper-notes.md``. Validation happens when a file is read: an error
+names the field, the bad value and what is allowed (:class:`ConfigError`).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from pathtrack.control.references import ControlMode
+
+ROBOT_CHOICES = ("two_link", "ur5", "iiwa7")
+
+
+class ConfigError(ValueError):
+    """A configuration value or file that pathtrack cannot use; the message says what is allowed."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+class PathConfig(_Strict):
+    """Which desired path the arm tracks.
+
+    ``kind='default'`` takes the paper's path for the robot: the Eq. 14 curve (two-link),
+    an RRT path around obstacles (UR5), an arc (iiwa). ``kind='file'`` loads a user path
+    (CSV with x,y[,z],step columns or .npz).
+    """
+
+    kind: Literal["default", "curve", "rrt", "arc", "file"] = "default"
+    file: Path | None = None
+    n_points: int | None = Field(default=None, ge=2, le=100_000)
+    seed: int = Field(default=0, ge=0)
+
+    @model_validator(mode="after")
+    def _file_needs_path(self) -> PathConfig:
+        if (self.kind == "file") != (self.file is not None):
+            raise ValueError("path.file is required when path.kind is 'file', and only then")
+        return self
+
+
+class EnvConfig(_Strict):
+    """The path-tracking MDP: robot, command mode, reward and every knob of the paper's experiments."""
+
+    robot: Literal["two_link", "ur5", "iiwa7"] = "ur5"
+    control_mode: ControlMode = ControlMode.VELOCITY
+    discrete_actions: bool = Field(
+        default=False,
+        description="DQN action set of section 4.1: each joint turns by max_increment one way or the other.",
+    )
+    discrete_hold: bool = Field(default=False, description="Add a 'hold' choice per joint to the discrete set.")
+    max_increment: float | None = Field(
+        default=None,
+        gt=0,
+        description="Per-step increment bound: rad (position) or rad/s (velocity). None: the paper's 0.05 rad / 0.8 rad/s "
+        "(0.03 rad for the two-link arm's discrete steps, see docs/paper-notes.md).",
+    )
+    physics_dt: float = Field(default=0.002, gt=0, le=0.01, description="PID / MuJoCo step, s.")
+    control_dt: float | None = Field(
+        default=None, gt=0, le=1.0, description="Policy step, s. None: 0.05 (UR5, iiwa) or 0.02 (two-link)."
+    )
+    interval: int = Field(default=1, ge=1, le=1000, description="Look-ahead interval n of Eq. 15.")
+    observation_noise: bool = Field(default=False, description="Add noise_scale * N(0, 1) to every observation.")
+    noise_scale: float = Field(default=0.005, ge=0)
+    terminal_reward: bool = Field(default=False, description="Add terminal_bonus when the end point reaches the goal.")
+    terminal_bonus: float = Field(default=5.0)
+    goal_tolerance: float = Field(default=0.05, gt=0, description="m; reaching the goal this close ends the episode.")
+    terminate_at_goal: bool = Field(default=True, description="End the episode when the goal is reached.")
+    goal_check: Literal["path_end", "anytime"] = Field(
+        default="path_end",
+        description="When reaching the goal counts: once the path's last point is due (default), or at any step.",
+    )
+    reward: Literal["negative_distance", "exp_negative_distance"] | None = Field(
+        default=None, description="None: exp(-d) for the two-link arm (section 4.1), -d otherwise (Eq. 15)."
+    )
+    payload_kg: float | None = Field(
+        default=None, ge=0, le=5.0, description="Mass at the flange, kg. None: 0.5 (Tables 3/4's training payload), 0 for the two-link arm."
+    )
+    reset_noise: float = Field(default=0.0, ge=0, le=0.5, description="Uniform noise (rad) on the home pose at reset.")
+    max_episode_steps: int | None = Field(default=None, ge=1, description="None: the path's number of points.")
+    path: PathConfig = PathConfig()
+
+    @model_validator(mode="after")
+    def _consistent(self) -> EnvConfig:
+        if self.discrete_actions and self.control_mode is not ControlMode.POSITION:
+            raise ValueError("discrete_actions needs control_mode 'position' (the joint turns by a fixed angle)")
+        if self.discrete_hold and not self.discrete_actions:
+            raise ValueError("discrete_hold only applies with discrete_actions")
+        control_dt = self.resolved_control_dt
+        ratio = control_dt / self.physics_dt
+        if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+            raise ValueError(
+                f"control_dt ({control_dt}) must be a whole multiple of physics_dt ({self.physics_dt})"
+            )
+        return self
+
+    # Resolved defaults: one place that says what None means.
+    @property
+    def resolved_control_dt(self) -> float:
+        if self.control_dt is not None:
+            return self.control_dt
+        return 0.02 if self.robot == "two_link" else 0.05
+
+    @property
+    def substeps(self) -> int:
+        return round(self.resolved_control_dt / self.physics_dt)
+
+    @property
+    def resolved_max_increment(self) -> float:
+        if self.max_increment is not None:
+            return self.max_increment
+        if self.discrete_actions:
+            return 0.03
+        return 0.05 if self.control_mode is ControlMode.POSITION else 0.8
+
+    @property
+    def resolved_payload_kg(self) -> float:
+        if self.payload_kg is not None:
+            return self.payload_kg
+        return 0.0 if self.robot == "two_link" else 0.5
+
+    @property
+    def resolved_reward(self) -> str:
+        if self.reward is not None:
+            return self.reward
+        return "exp_negative_distance" if self.robot == "two_link" else "negative_distance"
+
+
+def format_validation_error(err: ValidationError, source: str = "configuration") -> str:
+    """One line per problem: the dotted field, the bad value and what pydantic says is allowed."""
+    lines = [f"invalid {source}:"]
+    for e in err.errors():
+        field = ".".join(str(p) for p in e["loc"]) or "(top level)"
+        value = e.get("input")
+        shown = repr(value) if not isinstance(value, dict) else "{...}"
+        msg = e["msg"]
+        if e["type"] == "extra_forbidden":
+            msg = "unknown field"
+        lines.append(f"  {field} = {shown}: {msg}")
+    return "\n".join(lines)
+
+
+def validate(model: type[BaseModel], data: Any, source: str = "configuration") -> Any:
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(format_validation_error(err, source)) from None
+
+
+def read_mapping(path: str | Path) -> dict:
+    """Read a YAML or JSON file into a dict, with errors that name the file."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"config file not found: {p}")
+    try:
+        text = p.read_text()
+        data = json.loads(text) if p.suffix == ".json" else yaml.safe_load(text)
+    except (OSError, yaml.YAMLError, json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise ConfigError(f"cannot parse config file {p}: {err}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"config file {p} must hold a mapping of fields, got {type(data).__name__}")
+    return data
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Apply ``dotted.key=value`` overrides (values parsed as YAML scalars) to a nested dict."""
+    out = json.loads(json.dumps(data, default=str))
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"override {item!r} must look like key=value (e.g. env.interval=5)")
+        key, raw = item.split("=", 1)
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError:
+            value = raw
+        node = out
+        parts = key.strip().split(".")
+        for part in parts[:-1]:
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ConfigError(f"override {item!r}: {part!r} is not a section")
+            node = child
+        node[parts[-1]] = value
+    return out
+
+
+class SACConfig(_Strict):
+    """SAC hyperparameters; defaults are the paper's (sections 4.2 and 4.3)."""
+
+    learning_rate: float = Field(default=1e-3, gt=0, le=1.0)
+    buffer_size: int = Field(default=1_000_000, ge=1000)
+    batch_size: int = Field(default=128, ge=1)
+    gamma: float = Field(default=0.99, gt=0, le=1.0)
+    tau: float = Field(default=0.01, gt=0, le=1.0)
+    ent_coef: float | Literal["auto"] = Field(default=1e-3, description="Fixed entropy weight alpha, or 'auto'.")
+    hidden_sizes: tuple[int, ...] = Field(default=(200, 200), min_length=1)
+    learning_starts: int = Field(default=1000, ge=0)
+    train_freq: int = Field(default=1, ge=1)
+    gradient_steps: int = Field(default=1, ge=1)
+
+    @model_validator(mode="after")
+    def _positive_layers(self) -> SACConfig:
+        if isinstance(self.ent_coef, float) and self.ent_coef < 0:
+            raise ValueError("ent_coef must be >= 0 or 'auto'")
+        if min(self.hidden_sizes) < 1:
+            raise ValueError("hidden_sizes must be positive layer widths")
+        return self
+
+
+class DQNConfig(_Strict):
+    """DQN hyperparameters; defaults are the paper's (section 4.1) where it gives them."""
+
+    learning_rate: float = Field(default=3e-4, gt=0, le=1.0)
+    buffer_size: int = Field(default=1_000_000, ge=1000)
+    batch_size: int = Field(default=64, ge=1)
+    gamma: float = Field(default=0.99, gt=0, le=1.0)
+    tau: float = Field(default=0.001, gt=0, le=1.0)
+    hidden_sizes: tuple[int, ...] = Field(default=(50, 50), min_length=1)
+    learning_starts: int = Field(default=1000, ge=0)
+    train_freq: int = Field(default=1, ge=1)
+    gradient_steps: int = Field(default=1, ge=1)
+    target_update_interval: int = Field(default=1, ge=1, description="Soft update with tau every this many steps.")
+    exploration_fraction: float = Field(default=0.3, gt=0, le=1.0)
+    exploration_initial_eps: float = Field(default=1.0, ge=0, le=1.0)
+    exploration_final_eps: float = Field(default=0.02, ge=0, le=1.0)
+
+
+class TrainConfig(_Strict):
+    """How long and how to train, evaluate and checkpoint."""
+
+    algorithm: Literal["sac", "dqn"] | None = Field(default=None, description="None: dqn for discrete actions, else sac.")
+    total_steps: int = Field(default=100_000, ge=1)
+    seed: int = Field(default=0, ge=0)
+    eval_every: int = Field(default=5000, ge=1, description="Environment steps between deterministic evaluations.")
+    eval_episodes: int = Field(default=1, ge=1)
+    best_metric: Literal["mean_tracking_error", "final_distance", "return"] = "mean_tracking_error"
+    checkpoint_every: int = Field(default=10_000, ge=1)
+    save_replay_buffer: bool = True
+    torch_threads: int = Field(default=1, ge=1, le=256)
+
+
+class RunConfig(_Strict):
+    """One training run: the environment, the training schedule and the algorithm's hyperparameters."""
+
+    name: str = Field(default="run", pattern=r"^[A-Za-z0-9_.-]+$")
+    env: EnvConfig = EnvConfig()
+    train: TrainConfig = TrainConfig()
+    sac: SACConfig = SACConfig()
+    dqn: DQNConfig = DQNConfig()
+
+    @property
+    def algorithm(self) -> str:
+        if self.train.algorithm is not None:
+            return self.train.algorithm
+        return "dqn" if self.env.discrete_actions else "sac"
+
+    @model_validator(mode="after")
+    def _algorithm_fits_actions(self) -> RunConfig:
+        algo = self.train.algorithm
+        if algo == "dqn" and not self.env.discrete_actions:
+            raise ValueError("train.algorithm 'dqn' needs env.discrete_actions: true")
+        if algo == "sac" and self.env.discrete_actions:
+            raise ValueError("train.algorithm 'sac' needs continuous actions (env.discrete_actions: false)")
+        return self
+
+
+CONFIG_DIR = Path(__file__).parent / "configs"
+
+
+def shipped_configs() -> list[str]:
+    """Names of the configurations shipped with pathtrack (one per experiment of the paper)."""
+    return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
+
+
+def load_run_config(source: str | Path, overrides: list[str] | None = None) -> RunConfig:
+    """Load a run configuration from a file path or a shipped config name, then apply overrides."""
+    p = Path(source)
+    if not p.is_file():
+        named = CONFIG_DIR / f"{source}.yaml"
+        if named.is_file():
+            p = named
+        elif p.suffix in (".yaml", ".yml", ".json") or "/" in str(source):
+            raise ConfigError(f"config file not found: {source}")
+        else:
+            raise ConfigError(f"unknown config {str(source)!r}; shipped configs: {', '.join(shipped_configs())}")
+    data = apply_overrides(read_mapping(p), overrides or [])
+    return validate(RunConfig, data, f"config {p}")
+
+
+def dump_config(config: BaseModel) -> str:
+    """YAML text of a configuration, every field explicit, so a result can be regenerated from it."""
+    return yaml.safe_dump(json.loads(config.model_dump_json()), sort_keys=False)
