@@ -1,0 +1,33 @@
+"""Rewards of the path-tracking MDP and the look-ahead index of Eq. 15."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def lookahead_step(t: int, n: int) -> int:
+    """tau(t, n) of Eq. 15: the control step whose path point the reward at step ``t`` compares against.
+
+    n = 1 gives t (the point due now); n > 1 gives the next multiple of n after t,
+    n * (floor(t / n) + 1), so the target jumps ahead in strides of n points.
+    """
+    if n < 1:
+        raise ValueError(f"interval n must be >= 1, got {n}")
+    if n == 1:
+        return t
+    return n * (t // n + 1)
+
+
+def negative_distance(target: np.ndarray, position: np.ndarray) -> float:
+    """Eq. 15: r = -||p* - p||."""
+    return -float(math.dist(target, position))
+
+
+def exp_negative_distance(target: np.ndarray, position: np.ndarray) -> float:
+    """Section 4.1 (two-link arm): r = exp(-||p* - p||)."""
+    return math.exp(-math.dist(target, position))
+
+
+REWARDS = {"negative_distance": negative_distance, "exp_negative_distance": exp_negative_distance}
