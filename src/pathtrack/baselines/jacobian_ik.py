@@ -1,0 +1,68 @@
+"""The classic tracker the paper compares against ("Jacobian matrix", Tables 5 and 6).
+
+Each control step it reads the arm's translational Jacobian from MuJoCo, solves the damped
+least-squares problem  dq = J^T (J J^T + lambda^2 I)^-1 (p*_{t+1} - p_t)  for the joint motion
+that moves the end point onto the next path point, and sends it as the same kind of action a
+policy sends: a position increment or a velocity increment, clipped to the same per-step bounds,
+through the same PID layer. Unlike the policy it needs the kinematic model; like the policy it
+needs no dynamics model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pathtrack.control.references import ControlMode
+
+
+def damped_least_squares(jacobian: np.ndarray, error: np.ndarray, damping: float) -> np.ndarray:
+    """dq = J^T (J J^T + damping^2 I)^-1 error (minimum-norm step, well behaved near singularities)."""
+    jjt = jacobian @ jacobian.T
+    return jacobian.T @ np.linalg.solve(jjt + damping**2 * np.eye(jjt.shape[0]), error)
+
+
+class JacobianIKTracker:
+    """Damped least-squares differential IK on the path, as a tracker for :func:`pathtrack.evaluation.run_episode`.
+
+    ``feedback='reference'`` (default) is the classic scheme: IK integrates a joint trajectory
+    from the joint *reference* (``dq`` from ``p* - f(q_ref)``) and the PID tracks it.
+    ``feedback='measured'`` closes the loop on the measured end point instead (``p* - p``).
+    """
+
+    name = "jacobian_ik"
+
+    def __init__(self, damping: float = 0.01, feedback: str = "reference") -> None:
+        if damping < 0:
+            raise ValueError(f"damping must be >= 0, got {damping}")
+        if feedback not in ("reference", "measured"):
+            raise ValueError(f"feedback must be 'reference' or 'measured', got {feedback!r}")
+        self.damping = damping
+        self.feedback = feedback
+
+    def reset(self, env) -> None:
+        pass
+
+    def act(self, obs: np.ndarray, env):
+        base = env.unwrapped
+        ref = base.reference
+        target = base.path.target_at(base.step_count + 1)
+        if self.feedback == "reference":
+            # Where the reference will be at the end of this step if left alone.
+            q_from = ref.q_ref + (ref.dq_ref * base.control_dt if ref.mode is ControlMode.VELOCITY else 0.0)
+            error = target - base.kinematics.position(q_from)
+        else:
+            q_from = base.joint_positions()
+            error = target - base.end_point()
+        dq = damped_least_squares(base.kinematics.jacobian(q_from), error, self.damping)
+        if ref.mode is ControlMode.POSITION:
+            action = (q_from + dq - ref.q_ref) / ref.max_increment
+        else:
+            # The velocity reference after this step should carry the arm by dq over the step; from
+            # the reference, dq is already the motion beyond the current velocity reference.
+            carried = 0.0 if self.feedback == "reference" else ref.dq_ref
+            action = (dq / base.control_dt - carried) / ref.max_increment
+        action = np.clip(action, -1.0, 1.0)
+        if base.discrete_table is not None:
+            # Nearest entry of the discrete table (each joint +/- delta, or hold).
+            return int(np.argmin(np.linalg.norm(base.discrete_table - action, axis=1)))
+        return action.astype(np.float32)
