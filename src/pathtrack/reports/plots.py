@@ -1,0 +1,98 @@
+"""Figures in the paper's style: desired vs achieved path (Figures 3, 6, 9) and training curves (7, 10).
+
+Every function writes a PNG atomically and returns its path; none keeps global pyplot state.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from pathtrack.paths.obstacles import Obstacle  # noqa: E402
+from pathtrack.storage import atomic_path  # noqa: E402
+
+
+def _save(fig, out: str | Path) -> Path:
+    try:
+        with atomic_path(out, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight", format="png")
+    finally:
+        plt.close(fig)
+    return Path(out)
+
+
+def plot_tracks(
+    out: str | Path,
+    desired: np.ndarray,
+    tracks: Mapping[str, np.ndarray],
+    title: str = "",
+    obstacles: Sequence[Obstacle] = (),
+) -> Path:
+    """Desired path (red) against one or more achieved end-point tracks; 2-D or 3-D by the data."""
+    desired = np.asarray(desired)
+    three_d = desired.shape[1] == 3
+    fig = plt.figure(figsize=(6.4, 5.2))
+    ax = fig.add_subplot(projection="3d") if three_d else fig.add_subplot()
+    ax.plot(*desired.T, "r-", lw=1.6, label="desired path")
+    ax.plot(*desired[[0, -1]].T, "r", ls="none", marker="o", ms=4)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, (label, track) in enumerate(tracks.items()):
+        track = np.asarray(track)
+        ax.plot(*track.T, color=colours[i % len(colours)] if i else "tab:blue", lw=1.2, label=label)
+    if three_d:
+        for ob in obstacles:
+            _draw_obstacle(ax, ob)
+        ax.set_zlabel("z (m)")
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize=8)
+    return _save(fig, out)
+
+
+def _draw_obstacle(ax, ob: Obstacle) -> None:
+    c = np.asarray(ob.center)
+    if ob.shape == "sphere":
+        u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 9j]
+        r = ob.size[0]
+        ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
+                          color="grey", lw=0.4)
+    else:
+        h = np.asarray(ob.size)
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h + c
+        for i in range(8):
+            for j in range(i + 1, 8):
+                if np.sum(np.abs(corners[i] - corners[j]) > 1e-12) == 1:
+                    ax.plot(*corners[[i, j]].T, color="grey", lw=0.6)
+
+
+def plot_training_curve(
+    out: str | Path,
+    steps: np.ndarray,
+    returns: np.ndarray,
+    errors: np.ndarray,
+    title: str = "",
+    band: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Path:
+    """Evaluation return and mean tracking error against environment steps (Figures 7 and 10)."""
+    fig, (ax_r, ax_e) = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True)
+    ax_r.plot(steps, returns, color="tab:blue")
+    if band is not None:
+        ax_r.fill_between(steps, band[0], band[1], color="tab:blue", alpha=0.25)
+    ax_r.set_ylabel("evaluation return")
+    ax_r.grid(alpha=0.3)
+    ax_e.plot(steps, errors, color="tab:red")
+    ax_e.set_yscale("log")
+    ax_e.set_ylabel("mean tracking error (m)")
+    ax_e.set_xlabel("environment steps")
+    ax_e.grid(alpha=0.3, which="both")
+    ax_r.set_title(title)
+    return _save(fig, out)
