@@ -36,22 +36,34 @@ def test_observation_is_q_dq_delta_p(robot, obs_dim, act_dim):
     q, dq, delta = obs[:act_dim], obs[act_dim : 2 * act_dim], obs[2 * act_dim :]
     np.testing.assert_allclose(q, env.robot.home, atol=1e-6)
     np.testing.assert_allclose(dq, 0.0, atol=1e-6)
-    # Delta p = p*[tau(1, n)] - p: the displacement to the point the next reward judges.
-    np.testing.assert_allclose(delta, env.path.target_at(1) - env.end_point(), atol=1e-6)
+    # Delta p = p*[tau(1, n)] - p: the displacement to the point the next reward judges, fed to
+    # the networks scaled by target_scale (decimetres by default; 1 gives the paper's metres).
+    scale = env.config.target_scale
+    np.testing.assert_allclose(delta, scale * (env.path.target_at(1) - env.end_point()), atol=1e-5)
+    metres = PathTrackingEnv(robot=robot, control_mode="velocity", target_scale=1.0)
+    np.testing.assert_allclose(metres.reset(seed=0)[0][2 * act_dim :], delta / scale, atol=1e-6)
 
 
 def test_two_link_observation_and_discrete_actions():
     env = PathTrackingEnv(robot="two_link", control_mode="position", discrete_actions=True)
     obs, _ = env.reset(seed=0)
     assert obs.shape == (8,) and env.action_space.n == 4
-    np.testing.assert_allclose(obs[4:6], [1.8, 0.0], atol=1e-6)  # end point at the home pose
-    np.testing.assert_allclose(obs[6:8], env.path.target_at(1), atol=1e-6)
+    scale = env.config.target_scale
+    np.testing.assert_allclose(obs[4:6], scale * np.array([1.8, 0.0]), atol=1e-5)  # end point at the home pose
+    np.testing.assert_allclose(obs[6:8], scale * env.path.target_at(1), atol=1e-5)
     # Action (+, +) moves both joint references by +max_increment.
     plus_plus = int(np.flatnonzero((env.discrete_table == [1, 1]).all(axis=1))[0])
     env.step(plus_plus)
     np.testing.assert_allclose(env.reference.q_ref, [0.03, 0.03])
     hold = PathTrackingEnv(robot="two_link", control_mode="position", discrete_actions=True, discrete_hold=True)
     assert hold.action_space.n == 9
+
+
+def test_observation_terms_are_configurable():
+    env = PathTrackingEnv(robot="ur5", observation_terms=("joint_pos", "joint_vel", "target_delta", "joint_vel_ref"))
+    assert env.observation_space.shape == (21,)
+    with pytest.raises(ConfigError, match="unknown observation term"):
+        PathTrackingEnv(robot="ur5", observation_terms=("joint_pos", "telepathy"))
 
 
 def test_lookahead_index_matches_eq15():

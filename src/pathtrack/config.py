@@ -84,6 +84,16 @@ class EnvConfig(_Strict):
     payload_kg: float | None = Field(
         default=None, ge=0, le=5.0, description="Mass at the flange, kg. None: 0.5 (Tables 3/4's training payload), 0 for the two-link arm."
     )
+    observation_terms: tuple[str, ...] | None = Field(
+        default=None,
+        description="Named observation terms (pathtrack.envs.observations.TERMS). None: the paper's for the robot.",
+    )
+    target_scale: float = Field(
+        default=10.0,
+        gt=0,
+        description="Factor on the path terms of the observation (p* - p, or p and p*): 10 feeds decimetres to the "
+        "networks; 1 is the paper's metres (see docs/paper-notes.md).",
+    )
     reset_noise: float = Field(default=0.0, ge=0, le=0.5, description="Uniform noise (rad) on the home pose at reset.")
     max_episode_steps: int | None = Field(default=None, ge=1, description="None: the path's number of points.")
     path: PathConfig = PathConfig()

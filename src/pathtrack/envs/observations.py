@@ -26,17 +26,27 @@ def joint_vel(env: PathTrackingEnv) -> np.ndarray:
 
 
 def ee_pos(env: PathTrackingEnv) -> np.ndarray:
-    return env.end_point()
+    return env.config.target_scale * env.end_point()
 
 
 def target_pos(env: PathTrackingEnv) -> np.ndarray:
     """The path point the next reward will be judged against."""
-    return env.next_target()
+    return env.config.target_scale * env.next_target()
 
 
 def target_delta(env: PathTrackingEnv) -> np.ndarray:
     """p* - p: the displacement from the end point to the next judged path point (the paper's Delta x, y, z)."""
-    return env.next_target() - env.end_point()
+    return env.config.target_scale * (env.next_target() - env.end_point())
+
+
+def joint_pos_ref(env: PathTrackingEnv) -> np.ndarray:
+    """The joint position reference the PID tracks (not in the paper's observation)."""
+    return env.reference.q_ref.copy()
+
+
+def joint_vel_ref(env: PathTrackingEnv) -> np.ndarray:
+    """The joint velocity reference the policy's increments accumulate into (not in the paper's observation)."""
+    return env.reference.dq_ref.copy()
 
 
 TERMS: dict[str, tuple[TermFn, Callable[[int, int], int]]] = {
@@ -46,6 +56,8 @@ TERMS: dict[str, tuple[TermFn, Callable[[int, int], int]]] = {
     "ee_pos": (ee_pos, lambda dof, d: d),
     "target_pos": (target_pos, lambda dof, d: d),
     "target_delta": (target_delta, lambda dof, d: d),
+    "joint_pos_ref": (joint_pos_ref, lambda dof, d: dof),
+    "joint_vel_ref": (joint_vel_ref, lambda dof, d: dof),
 }
 
 #: The paper's observations: two-link s = [theta, dtheta, x, y, x*, y*] (8-D, section 4.1);

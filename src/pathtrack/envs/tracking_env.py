@@ -103,8 +103,11 @@ class PathTrackingEnv(gym.Env):
             self.discrete_table = None
             self.action_space = spaces.Box(-1.0, 1.0, shape=(dof,), dtype=np.float32)
 
-        self.observation_terms = observations.PAPER_TERMS[cfg.robot]
-        obs_size = observations.observation_size(self.observation_terms, dof, self.robot.task_dim)
+        self.observation_terms = cfg.observation_terms or observations.PAPER_TERMS[cfg.robot]
+        try:
+            obs_size = observations.observation_size(self.observation_terms, dof, self.robot.task_dim)
+        except ValueError as err:
+            raise ConfigError(f"env.observation_terms: {err}") from None
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_size,), dtype=np.float32)
 
         self._torques = np.zeros((self.substeps, dof))
