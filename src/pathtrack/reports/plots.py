@@ -40,7 +40,8 @@ def plot_tracks(
     fig = plt.figure(figsize=(6.4, 5.2))
     ax = fig.add_subplot(projection="3d") if three_d else fig.add_subplot()
     ax.plot(*desired.T, "r-", lw=1.6, label="desired path")
-    ax.plot(*desired[[0, -1]].T, "r", ls="none", marker="o", ms=4)
+    ax.plot(*desired[0], "go", ms=5, label="start")
+    ax.plot(*desired[-1], "r*", ms=9, label="goal")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (label, track) in enumerate(tracks.items()):
         track = np.asarray(track)
@@ -48,6 +49,7 @@ def plot_tracks(
     if three_d:
         for ob in obstacles:
             _draw_obstacle(ax, ob)
+        _equal_3d_axes(ax, [desired, *tracks.values()], obstacles)
         ax.set_zlabel("z (m)")
     else:
         ax.set_aspect("equal", adjustable="datalim")
@@ -56,6 +58,21 @@ def plot_tracks(
     ax.set_title(title)
     ax.legend(loc="best", fontsize=8)
     return _save(fig, out)
+
+
+def _equal_3d_axes(ax, point_sets, obstacles: Sequence[Obstacle]) -> None:
+    """Same scale on x, y and z, so that a sphere looks round and distances read true."""
+    pts = [np.asarray(p) for p in point_sets]
+    for ob in obstacles:
+        r = np.max(ob.size)
+        pts.append(np.asarray(ob.center) + np.array([[-r, -r, -r], [r, r, r]]))
+    allpts = np.concatenate(pts)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    centre, half = (lo + hi) / 2, max((hi - lo).max() / 2, 1e-3) * 1.05
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
 
 
 def _draw_obstacle(ax, ob: Obstacle) -> None:
