@@ -1,0 +1,56 @@
+"""Trained policies as trackers: load an SB3 model and act deterministically from observations alone."""
+
+from __future__ import annotations
+
+import zipfile
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3 import DQN, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from pathtrack.config import ConfigError
+
+ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"sac": SAC, "dqn": DQN}
+
+
+class PolicyTracker:
+    """A learned tracker: it sees only the observation (no kinematic or dynamic model)."""
+
+    def __init__(self, model: BaseAlgorithm, deterministic: bool = True, name: str = "policy") -> None:
+        self.model = model
+        self.deterministic = deterministic
+        self.name = name
+
+    def reset(self, env) -> None:
+        pass
+
+    def act(self, obs: np.ndarray, env):
+        action, _ = self.model.predict(obs, deterministic=self.deterministic)
+        return int(action) if np.ndim(action) == 0 else action
+
+
+def load_policy(path: str | Path, algorithm: str, env=None) -> BaseAlgorithm:
+    """Load a saved model; check that it fits ``env``'s observation and action spaces."""
+    path = Path(path)
+    if algorithm not in ALGORITHMS:
+        raise ConfigError(f"unknown algorithm {algorithm!r}; valid: {sorted(ALGORITHMS)}")
+    if not path.is_file():
+        raise ConfigError(f"model file not found: {path}")
+    if not zipfile.is_zipfile(path):
+        raise ConfigError(f"model file {path} is not a Stable-Baselines3 model (not a zip archive)")
+    try:
+        model = ALGORITHMS[algorithm].load(path, device="cpu")
+    except Exception as err:  # SB3 raises a variety of errors for foreign or damaged files
+        raise ConfigError(f"cannot load {algorithm.upper()} model {path}: {type(err).__name__}: {err}") from None
+    if env is not None:
+        if model.observation_space.shape != env.observation_space.shape:
+            raise ConfigError(
+                f"model {path} expects observations of shape {model.observation_space.shape}, "
+                f"the environment gives {env.observation_space.shape} (a model trained for another arm or observation?)"
+            )
+        if type(model.action_space) is not type(env.action_space) or model.action_space.shape != env.action_space.shape:
+            raise ConfigError(
+                f"model {path} acts in {model.action_space}, the environment expects {env.action_space}"
+            )
+    return model

@@ -1,0 +1,145 @@
+"""Training runs: the run directory, checkpoints and resume, evaluation against the baseline, and the CLI."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pathtrack.cli import main
+from pathtrack.config import ConfigError, load_run_config
+from pathtrack.training import RunDirectory, Trainer, TrainingInterrupted, evaluate_run, load_policy, train
+from pathtrack.training.replay import load_replay, save_replay
+from pathtrack.training.trainer import read_curve
+
+TINY = [
+    "train.total_steps=300",
+    "train.eval_every=100",
+    "train.checkpoint_every=100",
+    "sac.learning_starts=50",
+    "sac.buffer_size=5000",
+    "sac.batch_size=32",
+]
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("runs") / "tiny"
+    config = load_run_config("ur5_velocity", TINY)
+    result = train(config, run_dir, show_progress=False)
+    return run_dir, config, result
+
+
+def test_run_directory_holds_everything(tiny_run):
+    run_dir, config, result = tiny_run
+    run = RunDirectory(run_dir)
+    assert result.steps == 300
+    assert run.load_config() == config
+    assert run.model_file.is_file() and run.best_model_file.is_file()
+    latest = run.latest_checkpoint()
+    assert latest is not None and json.loads((latest / "state.json").read_text())["steps"] == 300
+    assert len(list(run.checkpoints_dir.glob("step_*"))) == 1  # older checkpoints are dropped
+    rows = read_curve(run.curve_file)
+    assert [r["steps"] for r in rows] == [100, 200, 300]
+    assert all(np.isfinite(r["mean_tracking_error"]) for r in rows)
+    assert any(run.tensorboard_dir.rglob("events.out.tfevents.*"))
+
+
+def test_best_model_is_the_best_evaluated(tiny_run):
+    run_dir, config, _ = tiny_run
+    rows = read_curve(RunDirectory(run_dir).curve_file)
+    best = min(r["mean_tracking_error"] for r in rows)
+    result = evaluate_run(run_dir, write=False)
+    # Evaluation is deterministic: re-evaluating the kept model reproduces its logged error.
+    assert result["metrics"]["policy"]["mean_tracking_error"]["mean"] == pytest.approx(best, rel=1e-6)
+
+
+def test_evaluate_run_writes_json_and_plots_side_by_side(tiny_run):
+    run_dir, _, _ = tiny_run
+    result = evaluate_run(run_dir)
+    saved = json.loads((run_dir / "eval.json").read_text())
+    assert set(saved["metrics"]) == {"policy", "jacobian_ik"}
+    assert saved["metrics"]["jacobian_ik"]["mean_tracking_error"]["mean"] < 0.01
+    for plot in result["plots"]:
+        with open(plot, "rb") as fh:
+            assert fh.read(8) == b"\x89PNG\r\n\x1a\n"
+    heavy = evaluate_run(run_dir, payload_kg=5.0)
+    assert heavy["env"]["payload_kg"] == 5.0
+    assert (run_dir / "eval_payload5kg.json").is_file()
+
+
+def test_interrupted_run_resumes_from_its_checkpoint(tmp_path, monkeypatch):
+    run_dir = tmp_path / "interrupted"
+    config = load_run_config("ur5_velocity", TINY)
+    original = Trainer.evaluate_now
+
+    def stop_after_first_eval(self, steps, train_return):
+        original(self, steps, train_return)
+        self.stop_requested = True  # what SIGINT / SIGTERM do
+
+    monkeypatch.setattr(Trainer, "evaluate_now", stop_after_first_eval)
+    with pytest.raises(TrainingInterrupted) as stopped:
+        train(config, run_dir, show_progress=False)
+    assert stopped.value.steps == 100
+    run = RunDirectory(run_dir)
+    assert json.loads((run.latest_checkpoint() / "state.json").read_text())["steps"] == 100
+    assert not run.model_file.exists()
+
+    monkeypatch.setattr(Trainer, "evaluate_now", original)
+    with pytest.raises(ConfigError, match="--resume"):
+        train(config, run_dir, show_progress=False)  # a fresh start must not overwrite the run
+    trainer = Trainer(config, run_dir, show_progress=False)
+    result = trainer.train(resume=True)
+    assert result.steps == 300
+    assert [r["steps"] for r in read_curve(run.curve_file)] == [100, 200, 300]
+    # The replay buffer came back: it holds every transition since the start, not just the resumed part.
+    assert trainer.model.replay_buffer.size() == 300
+
+
+def test_replay_round_trip_keeps_only_the_filled_part(tiny_run, tmp_path):
+    run_dir, config, _ = tiny_run
+    from stable_baselines3.common.buffers import ReplayBuffer
+    import gymnasium as gym
+
+    obs_space = gym.spaces.Box(-np.inf, np.inf, (3,), np.float32)
+    act_space = gym.spaces.Box(-1, 1, (2,), np.float32)
+    buf = ReplayBuffer(1000, obs_space, act_space, device="cpu")
+    rng = np.random.default_rng(0)
+    for _ in range(37):
+        buf.add(rng.normal(size=(1, 3)), rng.normal(size=(1, 3)), rng.uniform(-1, 1, (1, 2)), rng.normal(size=1), np.array([False]), [{}])
+    save_replay(buf, tmp_path / "r.npz")
+    restored = ReplayBuffer(1000, obs_space, act_space, device="cpu")
+    load_replay(restored, tmp_path / "r.npz")
+    assert restored.size() == 37
+    np.testing.assert_array_equal(restored.observations[:37], buf.observations[:37])
+    np.testing.assert_array_equal(restored.actions[:37], buf.actions[:37])
+    assert (tmp_path / "r.npz").stat().st_size < 20_000
+
+
+def test_a_model_for_another_arm_is_refused(tiny_run):
+    from pathtrack.envs import PathTrackingEnv
+
+    run_dir, _, _ = tiny_run
+    iiwa = PathTrackingEnv(robot="iiwa7")
+    with pytest.raises(ConfigError, match="expects observations of shape"):
+        load_policy(RunDirectory(run_dir).policy_file(), "sac", iiwa)
+
+
+def test_cli_train_eval_and_user_errors(tmp_path, capsys):
+    run_dir = tmp_path / "cli"
+    assert main(["train", "ur5_velocity", *TINY, "train.total_steps=100", "--run-dir", str(run_dir), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "average error between tracks" in out and "Jacobian IK" in out
+    assert main(["eval", str(run_dir), "--payload", "2", "--episodes", "1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["env"]["payload_kg"] == 2.0
+    # User errors: one clear line and exit status 2, no traceback.
+    for argv, needle in [
+        (["train", "no_such_config"], "shipped configs"),
+        (["train", "ur5_velocity", "env.interval=0"], "env.interval"),
+        (["train", "ur5_velocity", "env.robot=ur10"], "env.robot"),
+        (["eval", str(tmp_path / "missing")], "not a pathtrack run directory"),
+        (["eval", str(run_dir), "--payload", "9"], "payload"),
+        (["train", "--resume", str(tmp_path / "missing")], "not a pathtrack run directory"),
+    ]:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert needle in err and "Traceback" not in err, (argv, err)
