@@ -1,0 +1,204 @@
+"""``pathtrack`` command line: a thin layer over the library API (each command is one library call).
+
+User errors (a bad config value, a missing file, an unreachable path) print one clear message
+and exit with status 2; an interrupted training run saves a checkpoint and exits with 130.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import sys
+from pathlib import Path
+
+from pathtrack import __version__
+
+EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130
+
+
+def _timestamp() -> str:
+    return _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+
+
+def _print_result(result: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps({k: v for k, v in result.items() if k != "table"}, indent=2, default=float))
+        return
+    print(result["table"])
+    for plot in result.get("plots", []) + ([result["plot"]] if "plot" in result else []):
+        print(f"plot: {plot}")
+
+
+# --- commands -----------------------------------------------------------------------------------
+def cmd_train(args) -> int:
+    from pathtrack.config import ConfigError, load_run_config
+    from pathtrack.training import RunDirectory, evaluate_run, train
+
+    if args.resume:
+        if args.config:
+            raise ConfigError("give either CONFIG (a new run) or --resume RUN, not both")
+        run = RunDirectory(Path(args.resume))
+        config = run.load_config()
+        if args.overrides:
+            raise ConfigError("overrides cannot change a run being resumed; its config.yaml is fixed")
+        run_dir = run.root
+    else:
+        if not args.config:
+            raise ConfigError("train needs CONFIG (a file or a shipped name, see `pathtrack configs`) or --resume RUN")
+        config = load_run_config(args.config, args.overrides)
+        run_dir = Path(args.run_dir) if args.run_dir else Path("runs") / f"{config.name}-seed{config.train.seed}-{_timestamp()}"
+    print(f"run directory: {run_dir}", file=sys.stderr)
+    result = train(config, run_dir, resume=bool(args.resume), show_progress=not args.quiet)
+    print(f"trained {result.steps} steps in {result.wall_time_s:.1f} s", file=sys.stderr)
+    _print_result(evaluate_run(run_dir, episodes=args.episodes), args.json)
+    return 0
+
+
+def cmd_eval(args) -> int:
+    from pathtrack.training import evaluate_run
+
+    result = evaluate_run(
+        args.run, payload_kg=args.payload, observation_noise=args.noise, episodes=args.episodes, seed=args.seed
+    )
+    _print_result(result, args.json)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from pathtrack.config import load_run_config
+    from pathtrack.training import evaluate_run, train
+
+    overrides = [f"train.total_steps={args.steps}"] if args.steps else []
+    overrides.append(f"train.seed={args.seed}")
+    config = load_run_config("demo", overrides)
+    run_dir = Path(args.run_dir) if args.run_dir else Path("runs") / f"demo-{_timestamp()}"
+    print(
+        f"pathtrack demo: training a {config.env.robot.upper()} {config.env.control_mode.value}-control tracker "
+        f"with SAC for {config.train.total_steps} steps into {run_dir}",
+        file=sys.stderr,
+    )
+    result = train(config, run_dir, show_progress=not args.quiet)
+    print(f"trained {result.steps} steps in {result.wall_time_s:.1f} s", file=sys.stderr)
+    evaluation = evaluate_run(run_dir, episodes=1)
+    print(f"\n{config.env.robot.upper()} path tracking, learned policy vs Jacobian IK on the same path:\n")
+    _print_result(evaluation, args.json)
+    return 0
+
+
+def cmd_baseline(args) -> int:
+    from pathtrack.config import EnvConfig, validate
+    from pathtrack.training import evaluate_baseline
+
+    env_cfg = validate(
+        EnvConfig,
+        {"robot": args.robot, "control_mode": args.mode, "payload_kg": args.payload, "interval": args.interval},
+        "baseline settings",
+    )
+    out = Path(args.out) if args.out else Path("runs") / f"baseline-{args.robot}-{args.mode}"
+    result = evaluate_baseline(env_cfg, out, episodes=args.episodes)
+    print(f"Jacobian IK baseline, {args.robot}, {args.mode} control, payload {env_cfg.resolved_payload_kg:g} kg:\n")
+    _print_result(result, args.json)
+    return 0
+
+
+def cmd_configs(args) -> int:
+    from pathtrack.config import CONFIG_DIR, shipped_configs
+
+    for name in shipped_configs():
+        first = (CONFIG_DIR / f"{name}.yaml").read_text().splitlines()[0].lstrip("# ")
+        print(f"{name:28s} {first}")
+    return 0
+
+
+def cmd_envs(args) -> int:
+    from pathtrack.envs import ENV_IDS
+
+    for env_id, kwargs in ENV_IDS.items():
+        print(f"{env_id:34s} {kwargs}")
+    return 0
+
+
+# --- parser -------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="pathtrack",
+        description="Manipulator path tracking by deep reinforcement learning, side by side with Jacobian IK.",
+    )
+    parser.add_argument("--version", action="version", version=f"pathtrack {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("demo", help="train the UR5 velocity-control tracker, compare it with Jacobian IK, plot")
+    p.add_argument("--steps", type=int, default=None, help="training steps (default: the demo config's)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--run-dir", default=None, help="where to write the run (default: runs/demo-TIMESTAMP)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("train", help="train a tracker from a config file or shipped config name")
+    p.add_argument("config", nargs="?", help="config file (.yaml/.json) or shipped name (see `pathtrack configs`)")
+    p.add_argument("overrides", nargs="*", help="dotted overrides, e.g. env.interval=5 train.total_steps=20000")
+    p.add_argument("--resume", metavar="RUN", default=None, help="continue the run in RUN from its last checkpoint")
+    p.add_argument("--run-dir", default=None, help="where to write the run (default: runs/NAME-seedS-TIMESTAMP)")
+    p.add_argument("--episodes", type=int, default=1, help="evaluation episodes after training")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("eval", help="evaluate a trained run against the Jacobian baseline")
+    p.add_argument("run", help="run directory")
+    p.add_argument("--payload", type=float, default=None, help="payload at the flange, kg (0 to 5)")
+    noise = p.add_mutually_exclusive_group()
+    noise.add_argument("--noise", dest="noise", action="store_true", default=None, help="observation noise on")
+    noise.add_argument("--no-noise", dest="noise", action="store_false", help="observation noise off")
+    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.set_defaults(func=cmd_eval)
+
+    p = sub.add_parser("baseline", help="run the Jacobian IK baseline alone on an arm's default path")
+    p.add_argument("--robot", default="ur5", help="two_link, ur5 or iiwa7")
+    p.add_argument("--mode", default="velocity", help="position or velocity")
+    p.add_argument("--payload", type=float, default=None, help="kg (default: 0.5, two-link 0)")
+    p.add_argument("--interval", type=int, default=1, help="look-ahead interval n of Eq. 15")
+    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--out", default=None, help="output directory for the JSON and the plot")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_baseline)
+
+    p = sub.add_parser("configs", help="list the shipped configurations")
+    p.set_defaults(func=cmd_configs)
+    p = sub.add_parser("envs", help="list the registered Gymnasium environment IDs")
+    p.set_defaults(func=cmd_envs)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from pathtrack.config import ConfigError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as err:
+        print(f"pathtrack: error: {err}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except (ValueError, FileNotFoundError) as err:
+        # Library-level refusals (unreachable path point, bad payload, ...) carry a clear message.
+        print(f"pathtrack: error: {err}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except Exception as err:
+        from pathtrack.training import TrainingInterrupted
+
+        if isinstance(err, TrainingInterrupted):
+            print(f"pathtrack: {err}; continue with `pathtrack train --resume {err.checkpoint.parent.parent}`", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        raise
+    except KeyboardInterrupt:
+        print("pathtrack: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())
