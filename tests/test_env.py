@@ -201,3 +201,24 @@ def test_obstacles_are_in_the_scene(ur5):
     for ob in ur5.path.obstacles:
         gid = ur5.model.geom(ob.name).id
         np.testing.assert_allclose(ur5.model.geom_pos[gid], ob.center)
+
+
+def test_a_path_with_an_unreachable_point_is_refused_naming_it(tmp_path):
+    from pathtrack.paths import DesiredPath, UnreachablePointError, default_path
+
+    points = np.array(default_path("ur5").points[:10])
+    points[6] = [2.0, 0.0, 0.5]  # 2 m from the base: beyond the UR5's ~0.95 m reach
+    f = tmp_path / "far.csv"
+    DesiredPath.one_point_per_step(points, name="far").save(f)
+    with pytest.raises(UnreachablePointError) as err:
+        PathTrackingEnv(robot="ur5", path={"kind": "file", "file": str(f)})
+    assert err.value.index == 6 and "6" in str(err.value) and "2" in str(err.value)
+
+
+def test_a_user_path_file_is_tracked(tmp_path):
+    from pathtrack.paths import DesiredPath, default_path
+
+    f = tmp_path / "short.csv"
+    DesiredPath.one_point_per_step(np.array(default_path("ur5").points[:20]), name="short").save(f)
+    env = PathTrackingEnv(robot="ur5", path={"kind": "file", "file": str(f)})
+    assert env.path.n_points == 20 and env.max_episode_steps == 20
