@@ -222,3 +222,16 @@ def test_a_user_path_file_is_tracked(tmp_path):
     DesiredPath.one_point_per_step(np.array(default_path("ur5").points[:20]), name="short").save(f)
     env = PathTrackingEnv(robot="ur5", path={"kind": "file", "file": str(f)})
     assert env.path.n_points == 20 and env.max_episode_steps == 20
+
+
+def test_physics_blow_up_truncates_with_diverged_and_finite_outputs():
+    env = PathTrackingEnv(robot="ur5", control_mode="velocity")
+    env.reset(seed=0)
+    env.data.qvel[:] = 1e200  # a state no controller can recover from
+    obs, reward, terminated, truncated, info = env.step(np.zeros(6, dtype=np.float32))
+    assert info["diverged"] and truncated and not terminated
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    # Diverging is never cheaper than tracking badly: the penalty is as if 1 m off for the rest.
+    assert reward <= -(env.max_episode_steps - 1) * 1.0
+    obs, info = env.reset(seed=0)
+    assert np.all(np.isfinite(obs)) and not info["diverged"]

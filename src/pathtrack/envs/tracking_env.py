@@ -50,6 +50,11 @@ from pathtrack.metrics import mechanical_energy
 from pathtrack.robots import Kinematics, build_model, get_robot, set_payload
 
 
+_BAD_QPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+_BAD_QVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
+_BAD_QACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+
 class PathTrackingEnv(gym.Env):
     """Make a robot arm's end point follow a desired path by moving its joint references."""
 
@@ -179,9 +184,13 @@ class PathTrackingEnv(gym.Env):
             self._velocities[k] = data.qvel[dadr]
             if data.ncon:
                 contacts = max(contacts, self._count_obstacle_contacts())
-        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))) or data.warning.number[
-            mujoco.mjtWarning.mjWARN_BADQACC
-        ]:
+        # MuJoCo resets the state itself when it meets a non-finite or huge qpos/qvel/qacc and
+        # counts a warning: either way this episode's physics is gone.
+        warnings = data.warning.number
+        if (
+            warnings[_BAD_QPOS] or warnings[_BAD_QVEL] or warnings[_BAD_QACC]
+            or not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel)))
+        ):
             diverged = True
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
