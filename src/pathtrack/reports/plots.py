@@ -45,11 +45,15 @@ def plot_tracks(
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, (label, track) in enumerate(tracks.items()):
         track = np.asarray(track)
-        ax.plot(*track.T, color=colours[i % len(colours)] if i else "tab:blue", lw=1.2, label=label)
+        # Later tracks dashed, so that one lying on the path or on another stays visible.
+        ax.plot(*track.T, color=colours[i % len(colours)], lw=1.2, ls="-" if i == 0 else "--", label=label)
     if three_d:
         for ob in obstacles:
             _draw_obstacle(ax, ob)
         _equal_3d_axes(ax, [desired, *tracks.values()], obstacles)
+        # Look across the start-goal chord, not along it (along it, start, obstacle and goal overlap).
+        chord = desired[-1] - desired[0]
+        ax.view_init(elev=20, azim=float(np.degrees(np.arctan2(chord[1], chord[0]))) + 90.0)
         ax.set_zlabel("z (m)")
     else:
         ax.set_aspect("equal", adjustable="datalim")
