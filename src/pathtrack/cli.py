@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -186,6 +187,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USER_ERROR
     except (ValueError, FileNotFoundError) as err:
         # Library-level refusals (unreachable path point, bad payload, ...) carry a clear message.
+        # PATHTRACK_DEBUG=1 shows the traceback, for when the refusal itself looks wrong.
+        if os.environ.get("PATHTRACK_DEBUG"):
+            raise
         print(f"pathtrack: error: {err}", file=sys.stderr)
         return EXIT_USER_ERROR
     except Exception as err:

@@ -63,6 +63,11 @@ class EnvConfig(_Strict):
         description="Per-step increment bound: rad (position) or rad/s (velocity). None: the paper's 0.05 rad / 0.8 rad/s "
         "(0.03 rad for the two-link arm's discrete steps, see docs/paper-notes.md).",
     )
+    velocity_anchor: Literal["measured", "reference"] = Field(
+        default="measured",
+        description="Velocity mode: start each step's position set-point at the measured angles (a velocity-controlled "
+        "motor) or keep integrating the reference across steps.",
+    )
     physics_dt: float = Field(default=0.002, gt=0, le=0.01, description="PID / MuJoCo step, s.")
     control_dt: float | None = Field(
         default=None, gt=0, le=1.0, description="Policy step, s. None: 0.05 (UR5, iiwa) or 0.02 (two-link)."

@@ -47,8 +47,13 @@ class JacobianIKTracker:
         ref = base.reference
         target = base.path.target_at(base.step_count + 1)
         if self.feedback == "reference":
-            # Where the reference will be at the end of this step if left alone.
-            q_from = ref.q_ref + (ref.dq_ref * base.control_dt if ref.mode is ControlMode.VELOCITY else 0.0)
+            # Where the reference will be at the end of this step if left alone (a velocity
+            # reference anchored to the measured angles restarts from them each step).
+            if ref.mode is ControlMode.VELOCITY:
+                start = base.joint_positions() if ref.anchor_to_measured else ref.q_ref
+                q_from = start + ref.dq_ref * base.control_dt
+            else:
+                q_from = ref.q_ref
             error = target - base.kinematics.position(q_from)
         else:
             q_from = base.joint_positions()

@@ -3,9 +3,13 @@
 * **position**: each control step adds an increment of at most ``max_increment`` rad
   (paper: 0.05 rad) to the joint position reference; the velocity reference is zero.
 * **velocity**: each control step adds an increment of at most ``max_increment`` rad/s
-  (paper: 0.8 rad/s) to the joint velocity reference; between control steps the position
+  (paper: 0.8 rad/s) to the joint velocity reference; during the step the position
   reference integrates it at the physics rate, so the PID tracks a moving set-point with
-  velocity feed-forward instead of letting position drift.
+  velocity feed-forward. With ``anchor='measured'`` (default) that set-point starts each control
+  step at the *measured* joint angles, as a velocity-controlled motor does (V-REP's velocity
+  mode holds no position): nothing hidden from the policy's observation accumulates between
+  steps. ``anchor='reference'`` keeps integrating across steps (a position servo on the
+  integrated velocity command).
 
 Both references are clamped: positions to the joint limits, velocities to the joint velocity
 limits (a velocity reference that would push a position past its limit is zeroed).
@@ -38,8 +42,12 @@ class IncrementalReference:
         lower: np.ndarray,
         upper: np.ndarray,
         velocity_limit: np.ndarray,
+        anchor: str = "measured",
     ) -> None:
         self.mode = ControlMode(mode)
+        if anchor not in ("measured", "reference"):
+            raise ValueError(f"anchor must be 'measured' or 'reference', got {anchor!r}")
+        self.anchor_to_measured = anchor == "measured"
         if max_increment <= 0:
             raise ValueError(f"max_increment must be positive, got {max_increment}")
         self.max_increment = float(max_increment)
@@ -53,13 +61,15 @@ class IncrementalReference:
         self.q_ref[:] = q
         self.dq_ref[:] = 0.0
 
-    def apply(self, action: np.ndarray) -> None:
+    def apply(self, action: np.ndarray, q_measured: np.ndarray | None = None) -> None:
         """Apply one control step's normalised increment (clipped to [-1, 1])."""
         increment = self.max_increment * np.clip(action, -1.0, 1.0)
         if self.mode is ControlMode.POSITION:
             np.clip(self.q_ref + increment, self.lower, self.upper, out=self.q_ref)
         else:
             np.clip(self.dq_ref + increment, -self.velocity_limit, self.velocity_limit, out=self.dq_ref)
+            if self.anchor_to_measured and q_measured is not None:
+                np.clip(q_measured, self.lower, self.upper, out=self.q_ref)
 
     def advance(self, dt: float) -> None:
         """Advance by one physics step: in velocity mode the position reference integrates."""

@@ -95,7 +95,12 @@ class PathTrackingEnv(gym.Env):
 
         self.pid = PIDController(self.robot.pid, self.robot.torque_limit, self.physics_dt)
         self.reference = IncrementalReference(
-            cfg.control_mode, cfg.resolved_max_increment, self.robot.lower, self.robot.upper, self.robot.velocity_limit
+            cfg.control_mode,
+            cfg.resolved_max_increment,
+            self.robot.lower,
+            self.robot.upper,
+            self.robot.velocity_limit,
+            anchor=cfg.velocity_anchor,
         )
 
         dof = self.robot.dof
@@ -169,7 +174,7 @@ class PathTrackingEnv(gym.Env):
 
     def step(self, action):
         increment = self._normalised_action(action)
-        self.reference.apply(increment)
+        self.reference.apply(increment, self.data.qpos[self._qpos_adr])
         contacts = 0
         diverged = False
         model, data, pid, ref = self.model, self.data, self.pid, self.reference
