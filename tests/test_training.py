@@ -143,3 +143,33 @@ def test_cli_train_eval_and_user_errors(tmp_path, capsys):
         assert main(argv) == 2, argv
         err = capsys.readouterr().err
         assert needle in err and "Traceback" not in err, (argv, err)
+
+
+@pytest.mark.parametrize(
+    "config_name, algo_prefix",
+    [("two_link_dqn", "dqn"), ("iiwa7_velocity", "sac")],
+)
+def test_train_interrupt_resume_and_eval_work_for_the_other_arms(tmp_path, monkeypatch, config_name, algo_prefix):
+    tiny = [
+        "train.total_steps=200",
+        "train.eval_every=100",
+        "train.checkpoint_every=100",
+        f"{algo_prefix}.learning_starts=50",
+        f"{algo_prefix}.buffer_size=2000",
+    ]
+    config = load_run_config(config_name, tiny)
+    run_dir = tmp_path / config_name
+    original = Trainer.evaluate_now
+
+    def stop_after_first_eval(self, steps, train_return):
+        original(self, steps, train_return)
+        self.stop_requested = True
+
+    monkeypatch.setattr(Trainer, "evaluate_now", stop_after_first_eval)
+    with pytest.raises(TrainingInterrupted):
+        train(config, run_dir, show_progress=False)
+    monkeypatch.setattr(Trainer, "evaluate_now", original)
+    assert train(config, run_dir, resume=True, show_progress=False).steps == 200
+    result = evaluate_run(run_dir)
+    assert set(result["metrics"]) == {"policy", "jacobian_ik"}
+    assert np.isfinite(result["metrics"]["policy"]["mean_tracking_error"]["mean"])
