@@ -173,3 +173,26 @@ def test_train_interrupt_resume_and_eval_work_for_the_other_arms(tmp_path, monke
     result = evaluate_run(run_dir)
     assert set(result["metrics"]) == {"policy", "jacobian_ik"}
     assert np.isfinite(result["metrics"]["policy"]["mean_tracking_error"]["mean"])
+
+
+def test_algorithms_are_built_with_the_papers_hyperparameters():
+    import torch
+
+    from pathtrack.training.trainer import build_algorithm, make_env
+
+    sac_cfg = load_run_config("ur5_velocity")
+    sac = build_algorithm(sac_cfg, make_env(sac_cfg))
+    assert (sac.batch_size, sac.tau, sac.gamma, sac.buffer_size) == (128, 0.01, 0.99, 1_000_000)
+    assert float(sac.ent_coef_tensor) == pytest.approx(1e-3)
+    assert sac.actor.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3)
+    assert sac.critic.optimizer.param_groups[0]["lr"] == pytest.approx(1e-3)
+    linear = [m for m in sac.actor.latent_pi if isinstance(m, torch.nn.Linear)]
+    assert [m.out_features for m in linear] == [200, 200]
+    assert any(isinstance(m, torch.nn.ReLU) for m in sac.critic.qf0)
+
+    dqn_cfg = load_run_config("two_link_dqn")
+    dqn = build_algorithm(dqn_cfg, make_env(dqn_cfg))
+    assert (dqn.batch_size, dqn.tau, dqn.gamma, dqn.target_update_interval) == (64, 0.001, 0.99, 1)
+    assert dqn.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3e-4)
+    q_linear = [m for m in dqn.q_net.q_net if isinstance(m, torch.nn.Linear)]
+    assert [m.out_features for m in q_linear] == [50, 50, 4]

@@ -209,41 +209,51 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
     return out
 
 
-class SACConfig(_Strict):
-    """SAC hyperparameters; defaults are the paper's (sections 4.2 and 4.3)."""
+class _OffPolicyConfig(_Strict):
+    """Hyperparameters SB3's off-policy algorithms share; field names are SB3's keywords."""
 
     learning_rate: float = Field(default=1e-3, gt=0, le=1.0)
     buffer_size: int = Field(default=1_000_000, ge=1000)
     batch_size: int = Field(default=128, ge=1)
     gamma: float = Field(default=0.99, gt=0, le=1.0)
     tau: float = Field(default=0.01, gt=0, le=1.0)
-    ent_coef: float | Literal["auto"] = Field(default=1e-3, description="Fixed entropy weight alpha, or 'auto'.")
     hidden_sizes: tuple[int, ...] = Field(default=(200, 200), min_length=1)
     learning_starts: int = Field(default=1000, ge=0)
     train_freq: int = Field(default=1, ge=1)
     gradient_steps: int = Field(default=1, ge=1)
 
     @model_validator(mode="after")
-    def _positive_layers(self) -> SACConfig:
-        if isinstance(self.ent_coef, float) and self.ent_coef < 0:
-            raise ValueError("ent_coef must be >= 0 or 'auto'")
+    def _positive_layers(self) -> _OffPolicyConfig:
         if min(self.hidden_sizes) < 1:
             raise ValueError("hidden_sizes must be positive layer widths")
         return self
 
+    def algorithm_kwargs(self) -> dict:
+        """Keyword arguments for the SB3 constructor (hidden_sizes become ReLU layers, as in the paper)."""
+        kwargs = self.model_dump(exclude={"hidden_sizes"})
+        kwargs["policy_kwargs"] = {"net_arch": list(self.hidden_sizes), "activation_fn": "relu"}
+        return kwargs
 
-class DQNConfig(_Strict):
+
+class SACConfig(_OffPolicyConfig):
+    """SAC hyperparameters; defaults are the paper's (sections 4.2 and 4.3)."""
+
+    ent_coef: float | Literal["auto"] = Field(default=1e-3, description="Fixed entropy weight alpha, or 'auto'.")
+
+    @model_validator(mode="after")
+    def _entropy_weight(self) -> SACConfig:
+        if isinstance(self.ent_coef, float) and self.ent_coef < 0:
+            raise ValueError("ent_coef must be >= 0 or 'auto'")
+        return self
+
+
+class DQNConfig(_OffPolicyConfig):
     """DQN hyperparameters; defaults are the paper's (section 4.1) where it gives them."""
 
     learning_rate: float = Field(default=3e-4, gt=0, le=1.0)
-    buffer_size: int = Field(default=1_000_000, ge=1000)
     batch_size: int = Field(default=64, ge=1)
-    gamma: float = Field(default=0.99, gt=0, le=1.0)
     tau: float = Field(default=0.001, gt=0, le=1.0)
     hidden_sizes: tuple[int, ...] = Field(default=(50, 50), min_length=1)
-    learning_starts: int = Field(default=1000, ge=0)
-    train_freq: int = Field(default=1, ge=1)
-    gradient_steps: int = Field(default=1, ge=1)
     target_update_interval: int = Field(default=1, ge=1, description="Soft update with tau every this many steps.")
     exploration_fraction: float = Field(default=0.3, gt=0, le=1.0)
     exploration_initial_eps: float = Field(default=1.0, ge=0, le=1.0)

@@ -69,49 +69,18 @@ def make_env(config: RunConfig) -> Monitor:
 
 def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None) -> BaseAlgorithm:
     """The SB3 algorithm with the configured (by default the paper's) hyperparameters."""
-    seed = config.train.seed
-    tb = str(tensorboard_log) if tensorboard_log else None
-    if config.algorithm == "sac":
-        h = config.sac
-        return SAC(
-            "MlpPolicy",
-            env,
-            learning_rate=h.learning_rate,
-            buffer_size=h.buffer_size,
-            batch_size=h.batch_size,
-            gamma=h.gamma,
-            tau=h.tau,
-            ent_coef=h.ent_coef,
-            learning_starts=h.learning_starts,
-            train_freq=h.train_freq,
-            gradient_steps=h.gradient_steps,
-            policy_kwargs={"net_arch": list(h.hidden_sizes), "activation_fn": torch.nn.ReLU},
-            seed=seed,
-            device="cpu",
-            tensorboard_log=tb,
-            verbose=0,
-        )
-    h = config.dqn
-    return DQN(
+    hyper = config.sac if config.algorithm == "sac" else config.dqn
+    kwargs = hyper.algorithm_kwargs()
+    kwargs["policy_kwargs"]["activation_fn"] = torch.nn.ReLU
+    algorithm = SAC if config.algorithm == "sac" else DQN
+    return algorithm(
         "MlpPolicy",
         env,
-        learning_rate=h.learning_rate,
-        buffer_size=h.buffer_size,
-        batch_size=h.batch_size,
-        gamma=h.gamma,
-        tau=h.tau,
-        learning_starts=h.learning_starts,
-        train_freq=h.train_freq,
-        gradient_steps=h.gradient_steps,
-        target_update_interval=h.target_update_interval,
-        exploration_fraction=h.exploration_fraction,
-        exploration_initial_eps=h.exploration_initial_eps,
-        exploration_final_eps=h.exploration_final_eps,
-        policy_kwargs={"net_arch": list(h.hidden_sizes), "activation_fn": torch.nn.ReLU},
-        seed=seed,
+        seed=config.train.seed,
         device="cpu",
-        tensorboard_log=tb,
+        tensorboard_log=str(tensorboard_log) if tensorboard_log else None,
         verbose=0,
+        **kwargs,
     )
 
 
