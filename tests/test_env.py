@@ -224,7 +224,8 @@ def test_a_user_path_file_is_tracked(tmp_path):
     assert env.path.n_points == 20 and env.max_episode_steps == 20
 
 
-def test_physics_blow_up_truncates_with_diverged_and_finite_outputs():
+def test_physics_blow_up_truncates_with_diverged_and_finite_outputs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory
     env = PathTrackingEnv(robot="ur5", control_mode="velocity")
     env.reset(seed=0)
     env.data.qvel[:] = 1e200  # a state no controller can recover from
