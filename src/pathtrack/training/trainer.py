@@ -214,6 +214,11 @@ class Trainer:
         self.stop_requested = True
 
     def _restore(self, env) -> int:
+        # A process killed mid-write leaves its temporary file (".NAME.XXXX") beside the target;
+        # the target itself is intact, so the leftover is only clutter.
+        for stale in self.run.root.rglob(".*"):
+            if stale.is_file():
+                stale.unlink()
         latest = self.run.latest_checkpoint()
         if latest is None:
             raise ConfigError(f"run {self.run.root} has no checkpoint to resume from")
