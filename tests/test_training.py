@@ -196,3 +196,18 @@ def test_algorithms_are_built_with_the_papers_hyperparameters():
     assert dqn.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3e-4)
     q_linear = [m for m in dqn.q_net.q_net if isinstance(m, torch.nn.Linear)]
     assert [m.out_features for m in q_linear] == [50, 50, 4]
+
+
+def test_training_repeats_exactly_for_a_seed(tiny_run, tmp_path):
+    """Same config and seed on the CPU: identical learning curve and identical final weights."""
+    import torch
+
+    run_dir, config, _ = tiny_run
+    again = tmp_path / "again"
+    train(config, again, show_progress=False)
+    first = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in read_curve(RunDirectory(run_dir).curve_file)]
+    second = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in read_curve(RunDirectory(again).curve_file)]
+    assert first == second
+    a = load_policy(RunDirectory(run_dir).model_file, "sac").policy.state_dict()
+    b = load_policy(RunDirectory(again).model_file, "sac").policy.state_dict()
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
