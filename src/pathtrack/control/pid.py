@@ -52,11 +52,17 @@ class PIDController:
 
     def run_controller(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """One physics step: the saturated torque for the current joint state."""
-        error = self.q_ref - q
-        unsaturated = self.kp * error + self.ki * self.integral + self.kd * (self.dq_ref - dq)
-        tau = np.clip(unsaturated, -self.torque_limit, self.torque_limit)
+        return self.compute(self.q_ref, self.dq_ref, q, dq)
+
+    def compute(self, q_ref: np.ndarray, dq_ref: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """One physics step against an explicit reference (the environment's hot loop calls this directly)."""
+        error = q_ref - q
+        unsaturated = self.kp * error
+        unsaturated += self.ki * self.integral
+        unsaturated += self.kd * (dq_ref - dq)
+        tau = np.minimum(np.maximum(unsaturated, -self.torque_limit), self.torque_limit)
         # Integrate only where the output is not pinned at a limit in the direction of the error.
-        pinned = (tau != unsaturated) & (np.sign(error) == np.sign(unsaturated))
+        pinned = (tau != unsaturated) & (error * unsaturated > 0)
         self.integral += np.where(pinned, 0.0, error * self.dt)
         np.clip(self.integral, -self.integral_limit, self.integral_limit, out=self.integral)
         return tau

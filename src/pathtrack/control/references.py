@@ -75,6 +75,8 @@ class IncrementalReference:
         """Advance by one physics step: in velocity mode the position reference integrates."""
         if self.mode is ControlMode.VELOCITY:
             self.q_ref += self.dq_ref * dt
-            at_limit = (self.q_ref <= self.lower) & (self.dq_ref < 0) | (self.q_ref >= self.upper) & (self.dq_ref > 0)
-            self.dq_ref[at_limit] = 0.0
-            np.clip(self.q_ref, self.lower, self.upper, out=self.q_ref)
+            # Cheap test first: the limit handling below is rarely needed.
+            if (self.q_ref <= self.lower).any() or (self.q_ref >= self.upper).any():
+                at_limit = (self.q_ref <= self.lower) & (self.dq_ref < 0) | (self.q_ref >= self.upper) & (self.dq_ref > 0)
+                self.dq_ref[at_limit] = 0.0
+                np.clip(self.q_ref, self.lower, self.upper, out=self.q_ref)

@@ -50,6 +50,14 @@ from pathtrack.metrics import mechanical_energy
 from pathtrack.robots import Kinematics, build_model, get_robot, set_payload
 
 
+def _as_slice(indices) -> slice | np.ndarray:
+    """A slice (views, no copies in the physics loop) when the indices are consecutive, else the index array."""
+    idx = np.asarray(indices, dtype=int)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
 _BAD_QPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 _BAD_QVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BAD_QACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
@@ -78,9 +86,9 @@ class PathTrackingEnv(gym.Env):
         self.data = mujoco.MjData(self.model)
         self.kinematics = Kinematics(self.model, self.robot)
 
-        self._qpos_adr = np.array([self.model.jnt_qposadr[self.model.joint(j).id] for j in self.robot.joint_names])
-        self._dof_adr = np.array([self.model.jnt_dofadr[self.model.joint(j).id] for j in self.robot.joint_names])
-        self._act_ids = np.array([self.model.actuator(j).id for j in self.robot.joint_names])
+        self._qpos_adr = _as_slice([self.model.jnt_qposadr[self.model.joint(j).id] for j in self.robot.joint_names])
+        self._dof_adr = _as_slice([self.model.jnt_dofadr[self.model.joint(j).id] for j in self.robot.joint_names])
+        self._act_ids = _as_slice([self.model.actuator(j).id for j in self.robot.joint_names])
         self._site_id = self.model.site(self.robot.ee_site).id
         self._task_axes = slice(0, self.robot.task_dim)
 
@@ -179,10 +187,10 @@ class PathTrackingEnv(gym.Env):
         diverged = False
         model, data, pid, ref = self.model, self.data, self.pid, self.reference
         qadr, dadr, act = self._qpos_adr, self._dof_adr, self._act_ids
+        q_ref, dq_ref, dt = ref.q_ref, ref.dq_ref, self.physics_dt
         for k in range(self.substeps):
-            ref.advance(self.physics_dt)
-            pid.set_goal(ref.q_ref, ref.dq_ref)
-            tau = pid.run_controller(data.qpos[qadr], data.qvel[dadr])
+            ref.advance(dt)
+            tau = pid.compute(q_ref, dq_ref, data.qpos[qadr], data.qvel[dadr])
             data.ctrl[act] = tau
             mujoco.mj_step(model, data)
             self._torques[k] = tau
