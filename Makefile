@@ -19,5 +19,9 @@ demo: $(BIN)/.installed
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest -q
 
+# The quick measurements (a few minutes); benchmarks/learned_trackers.py trains for an hour and runs by hand.
 bench: $(BIN)/.installed
-	$(BIN)/python benchmarks/run.py
+	$(BIN)/python benchmarks/fk_accuracy.py
+	$(BIN)/python benchmarks/pid_settling.py
+	$(BIN)/python benchmarks/baseline_metrics.py
+	$(BIN)/python benchmarks/env_throughput.py
