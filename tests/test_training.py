@@ -211,3 +211,12 @@ def test_training_repeats_exactly_for_a_seed(tiny_run, tmp_path):
     a = load_policy(RunDirectory(run_dir).model_file, "sac").policy.state_dict()
     b = load_policy(RunDirectory(again).model_file, "sac").policy.state_dict()
     assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+
+
+def test_cli_demo_runs_end_to_end(tmp_path, capsys):
+    run_dir = tmp_path / "demo"
+    assert main(["demo", "--steps", "200", "--run-dir", str(run_dir), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "learned policy vs Jacobian IK" in out and "average error between tracks" in out
+    assert (run_dir / "plots" / "tracks.png").is_file() and (run_dir / "plots" / "training_curve.png").is_file()
+    assert load_run_config(run_dir / "config.yaml").train.total_steps == 200
