@@ -178,7 +178,7 @@ class PathTrackingEnv(gym.Env):
         self.step_count = 0
         self.energy = 0.0
         self.energy_abs = 0.0
-        return self._observation(), self._info(contacts=0, diverged=False, success=False)
+        return self._observation(), self._info(self.end_point(), contacts=0, diverged=False, success=False)
 
     def step(self, action):
         increment = self._normalised_action(action)
@@ -216,7 +216,7 @@ class PathTrackingEnv(gym.Env):
                 self._divergence_penalty(),
                 False,
                 True,
-                self._info(contacts=contacts, diverged=True, success=False),
+                self._info(self.end_point(), contacts=contacts, diverged=True, success=False),
             )
 
         net, absolute = mechanical_energy(self._torques, self._velocities, self.physics_dt)
@@ -224,14 +224,16 @@ class PathTrackingEnv(gym.Env):
         self.energy_abs += absolute
 
         position = self.end_point()
-        reward = self._reward_fn(self.judged_target(), position)
+        judged = self.judged_target()
+        reward = self._reward_fn(judged, position)
         goal_open = self.goal_anytime or self.step_count >= self.path.duration_steps
         success = goal_open and bool(np.linalg.norm(position - self.path.goal) < self.config.goal_tolerance)
         terminated = success and self.terminate_at_goal
         if success and self.config.terminal_reward:
             reward += self.config.terminal_bonus
         truncated = self.step_count >= self.max_episode_steps and not terminated
-        return self._observation(), float(reward), terminated, truncated, self._info(contacts, False, success)
+        info = self._info(position, contacts, False, success, judged=judged)
+        return self._observation(), float(reward), terminated, truncated, info
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -285,13 +287,16 @@ class PathTrackingEnv(gym.Env):
                 n += 1
         return n
 
-    def _info(self, contacts: int, diverged: bool, success: bool) -> dict[str, Any]:
+    def _info(
+        self, position: np.ndarray, contacts: int, diverged: bool, success: bool, judged: np.ndarray | None = None
+    ) -> dict[str, Any]:
+        due = self.target_due()
         return {
             "step": self.step_count,
-            "tracking_error": float(np.linalg.norm(self.end_point() - self.target_due())),
-            "ee_pos": self.end_point(),
-            "target_pos": self.target_due(),
-            "judged_target": self.judged_target(),
+            "tracking_error": float(np.linalg.norm(position - due)),
+            "ee_pos": position,
+            "target_pos": due,
+            "judged_target": self.judged_target() if judged is None else judged,
             "torque": self._torques[-1].copy() if self.step_count else np.zeros(self.robot.dof),
             "energy": self.energy,
             "energy_abs": self.energy_abs,

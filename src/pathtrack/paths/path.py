@@ -146,6 +146,10 @@ class DesiredPath:
         step 0 the start, after ``duration_steps`` the goal (an episode that runs over keeps
         aiming at the goal). With ``due_steps = arange(N)`` an integer step indexes exactly.
         """
+        # Fast exact path for the common case (one point per step, integer step): the environment
+        # asks several times per control step, and interpolation at a due step returns its point.
+        if isinstance(step, (int, np.integer)) and self.due_steps[-1] == self.n_points - 1:
+            return self.points[min(max(int(step), 0), self.n_points - 1)].copy()
         return self.targets_at(np.array([step], dtype=float))[0]
 
     # ----------------------------------------------------------------- equality and display
