@@ -104,6 +104,36 @@ def cmd_baseline(args) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    from pathtrack.experiments import make_executor, reproduce
+
+    executor = make_executor(args.executor, workers=args.workers, address=args.address)
+    result = reproduce(args.experiments, seeds=args.seeds, budget=args.budget, out=args.out, executor=executor)
+    print(
+        f"{len(result.outcomes)} cell runs in {result.wall_time_s / 60:.1f} min: {result.count('trained')} trained, "
+        f"{result.count('resumed')} resumed, {result.count('reused')} reused, {len(result.interrupted)} interrupted, "
+        f"{len(result.failures)} failed",
+        file=sys.stderr,
+    )
+    for label, error in result.failures:
+        print(f"  failed: {label}: {error}", file=sys.stderr)
+    if result.interrupted:
+        print("pathtrack: interrupted; run the same command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if result.report is not None:
+        print(result.report)
+    return 1 if result.failures else 0
+
+
+def cmd_experiments(args) -> int:
+    from pathtrack.experiments import BUDGETS, EXPERIMENTS
+
+    for name, exp in EXPERIMENTS.items():
+        print(f"{name:9s} {len(exp.cells):2d} cell(s)  {exp.title}")
+    print("\nbudgets: " + "; ".join(f"{b.name}: {b.description}" for b in BUDGETS.values()))
+    return 0
+
+
 def cmd_configs(args) -> int:
     from pathtrack.config import CONFIG_DIR, shipped_configs
 
@@ -168,6 +198,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output directory for the JSON and the plot")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_baseline)
+
+    p = sub.add_parser("reproduce", help="reproduce the paper's tables and figures (cached, resumable)")
+    p.add_argument("experiments", nargs="*", default=["all"], metavar="NAME",
+                   help="experiments to reproduce (see `pathtrack experiments`), or all (default)")
+    p.add_argument("--seeds", type=int, default=None, help="seeds per cell (default: the budget's)")
+    p.add_argument("--budget", default="quick", help="quick (~30 min on 2 cores), paper (full training) or smoke")
+    p.add_argument("--out", default=None, help="run store and report directory (default: results/BUDGET)")
+    p.add_argument("--executor", default="local", help="local (worker processes) or ray")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    p.add_argument("--address", default=None, help="Ray cluster address, e.g. 10.0.0.1:6379 (default: start a local one)")
+    p.set_defaults(func=cmd_reproduce)
+    p = sub.add_parser("experiments", help="list the paper's experiments that `reproduce` knows")
+    p.set_defaults(func=cmd_experiments)
 
     p = sub.add_parser("configs", help="list the shipped configurations")
     p.set_defaults(func=cmd_configs)

@@ -18,7 +18,7 @@ from pathtrack.paths.obstacles import Obstacle  # noqa: E402
 from pathtrack.storage import atomic_path  # noqa: E402
 
 
-def _save(fig, out: str | Path) -> Path:
+def save_figure(fig, out: str | Path) -> Path:
     try:
         with atomic_path(out, suffix=".png") as tmp:
             fig.savefig(tmp, dpi=120, bbox_inches="tight", format="png")
@@ -49,8 +49,8 @@ def plot_tracks(
         ax.plot(*track.T, color=colours[i % len(colours)], lw=1.2, ls="-" if i == 0 else "--", label=label)
     if three_d:
         for ob in obstacles:
-            _draw_obstacle(ax, ob)
-        _equal_3d_axes(ax, [desired, *tracks.values()], obstacles)
+            draw_obstacle(ax, ob)
+        equal_3d_axes(ax, [desired, *tracks.values()], obstacles)
         # Look across the start-goal chord, not along it (along it, start, obstacle and goal overlap).
         chord = desired[-1] - desired[0]
         ax.view_init(elev=20, azim=float(np.degrees(np.arctan2(chord[1], chord[0]))) + 90.0)
@@ -61,10 +61,10 @@ def plot_tracks(
     ax.set_ylabel("y (m)")
     ax.set_title(title)
     ax.legend(loc="best", fontsize=8)
-    return _save(fig, out)
+    return save_figure(fig, out)
 
 
-def _equal_3d_axes(ax, point_sets, obstacles: Sequence[Obstacle]) -> None:
+def equal_3d_axes(ax, point_sets, obstacles: Sequence[Obstacle]) -> None:
     """Same scale on x, y and z, so that a sphere looks round and distances read true."""
     pts = [np.asarray(p) for p in point_sets]
     for ob in obstacles:
@@ -79,7 +79,7 @@ def _equal_3d_axes(ax, point_sets, obstacles: Sequence[Obstacle]) -> None:
     ax.set_box_aspect((1, 1, 1))
 
 
-def _draw_obstacle(ax, ob: Obstacle) -> None:
+def draw_obstacle(ax, ob: Obstacle) -> None:
     c = np.asarray(ob.center)
     if ob.shape == "sphere":
         u, v = np.mgrid[0 : 2 * np.pi : 16j, 0 : np.pi : 9j]
@@ -116,4 +116,4 @@ def plot_training_curve(
     ax_e.set_xlabel("environment steps")
     ax_e.grid(alpha=0.3, which="both")
     ax_r.set_title(title)
-    return _save(fig, out)
+    return save_figure(fig, out)

@@ -1,0 +1,118 @@
+"""``reproduce``: run what the selected experiments need (and no more), then write the report.
+
+The run store (``OUT/runs/CELL/seedK``) is the cache: finished cells are reused, partial ones
+resume from their checkpoint, evaluations already written are kept. The same call on a
+finished store only rewrites the report.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable
+
+from pathtrack.config import ConfigError, load_run_config
+from pathtrack.experiments.aggregate import seed_dir
+from pathtrack.experiments.budgets import Budget, get_budget
+from pathtrack.experiments.cells import CellOutcome, CellTask, run_cell
+from pathtrack.experiments.executors import Executor, LocalExecutor
+from pathtrack.experiments.registry import Experiment, plan_cells, select
+from pathtrack.storage import write_json
+
+
+@dataclass
+class ReproduceResult:
+    out: Path
+    budget: str
+    experiments: list[str]
+    outcomes: list[CellOutcome] = field(default_factory=list)
+    failures: list[tuple[str, str]] = field(default_factory=list)  # (task label, error)
+    wall_time_s: float = 0.0
+    report: Path | None = None
+
+    @property
+    def interrupted(self) -> list[CellOutcome]:
+        return [o for o in self.outcomes if o.status == "interrupted"]
+
+    def count(self, status: str) -> int:
+        return sum(o.status == status for o in self.outcomes)
+
+
+def build_tasks(experiments: list[Experiment], seeds: int, budget: Budget, runs_root: Path) -> list[CellTask]:
+    """One task per (cell, seed), each with its resolved config and the payloads to evaluate."""
+    tasks = []
+    for plan in plan_cells(experiments, seeds):
+        cell = plan.cell
+        for seed in range(plan.seeds):
+            overrides = [*cell.overrides, *budget.overrides_for(cell.budget_group), f"train.seed={seed}",
+                         f"name={cell.key.replace('/', '_')}"]
+            config = load_run_config(cell.base_config, overrides)
+            tasks.append(
+                CellTask(
+                    key=cell.key,
+                    seed=seed,
+                    run_dir=str(seed_dir(runs_root, cell.key, seed)),
+                    config=config.model_dump(mode="json"),
+                    payloads_kg=tuple(sorted(plan.payloads_kg)),
+                    eval_episodes=budget.eval_episodes,
+                )
+            )
+    return tasks
+
+
+def reproduce(
+    names: Iterable[str] = ("all",),
+    seeds: int | None = None,
+    budget: str = "quick",
+    out: str | Path | None = None,
+    executor: Executor | None = None,
+    write_report: bool = True,
+    log: Callable[[str], None] | None = None,
+    task_fn: Callable[[CellTask], CellOutcome] = run_cell,
+) -> ReproduceResult:
+    """Train and evaluate every cell the named experiments need, then write ``OUT/report/README.md``."""
+    experiments = select(names)
+    chosen = get_budget(budget)
+    seeds = chosen.default_seeds if seeds is None else seeds
+    if seeds < 1:
+        raise ConfigError(f"--seeds must be at least 1, got {seeds}")
+    out = Path(out) if out is not None else Path("results") / budget
+    runs_root = out / "runs"
+    executor = executor or LocalExecutor()
+    log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
+
+    tasks = build_tasks(experiments, seeds, chosen, runs_root)
+    result = ReproduceResult(out, budget, [e.name for e in experiments])
+    write_json(out / "manifest.json", {"experiments": result.experiments, "seeds": seeds, "budget": budget,
+                                       "cells": sorted({t.key for t in tasks}), "tasks": len(tasks)})
+    log(f"reproduce: {len(tasks)} cell runs for {', '.join(result.experiments)} "
+        f"(budget {budget}, {seeds} seed(s), executor {executor.name}) into {out}")
+    started = time.perf_counter()
+    try:
+        for i, (task, outcome, error) in enumerate(executor.run(tasks, task_fn), start=1):
+            if error is not None:
+                result.failures.append((task.label, f"{type(error).__name__}: {error}"))
+                log(f"[{i}/{len(tasks)}] {task.label}: FAILED: {type(error).__name__}: {error}")
+                continue
+            result.outcomes.append(outcome)
+            log(f"[{i}/{len(tasks)}] {task.label}: {_describe(outcome)}")
+    finally:
+        result.wall_time_s = time.perf_counter() - started
+    if write_report and not result.interrupted:
+        from pathtrack.reports.reproduction import write_reproduction_report
+
+        result.report = write_reproduction_report(out, experiments, seeds, chosen, wall_time_s=result.wall_time_s)
+        log(f"report: {result.report}")
+    return result
+
+
+def _describe(o: CellOutcome) -> str:
+    if o.status == "interrupted":
+        return f"interrupted at step {o.steps} (checkpoint saved; run again to resume)"
+    policy = o.nominal.get("policy", {})
+    verb = {"trained": "trained", "resumed": "resumed and finished", "reused": "reused"}[o.status]
+    timing = f" in {o.train_wall_s:.0f} s" if o.status != "reused" else ""
+    return (f"{verb} ({o.steps} steps{timing}); error {policy.get('mean_tracking_error', float('nan')):.4f} m, "
+            f"final {policy.get('final_distance', float('nan')):.4f} m")
