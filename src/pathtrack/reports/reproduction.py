@@ -403,6 +403,10 @@ def _small_table(view: StoreView, key: str, title: str) -> str:
     return f"### {title}\n\n" + _table(["tracker", "average error (m)", "final distance (m)", "seeds"], rows) + "\n"
 
 
+def _steps_text(steps: dict[str, int]) -> str:
+    return ", ".join(f"{'every cell' if k == '*' else k} {v}" for k, v in steps.items())
+
+
 def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: int, budget: Budget,
                               wall_time_s: float | None = None) -> Path:
     out = Path(out)
@@ -415,7 +419,7 @@ def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: i
         "# Reproduction of *Manipulator path tracking by deep reinforcement learning*",
         "",
         f"**Budget `{budget.name}`** — {budget.description}"
-        + (f"; training steps per cell: {', '.join(f'{k if k != "*" else "every cell"} {v}' for k, v in steps.items())}" if steps else "")
+        + (f"; training steps per cell: {_steps_text(steps)}" if steps else "")
         + f". Seeds: {seeds} (at least {max((e.min_seeds for e in experiments), default=1)} where a figure asks for several). "
         + ("**These are short trainings: the numbers show the method at work, not converged — use `--budget paper` "
            "for the paper's training length.**" if budget.name != "paper" else ""),
