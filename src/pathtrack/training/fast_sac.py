@@ -1,0 +1,554 @@
+"""Soft Actor-Critic in one file, written for speed on a CPU (the ``train.backend: fast`` backend).
+
+The algorithm is Stable-Baselines3's SAC (Haarnoja et al. 2018, as SB3 2.x implements it), with
+the same hyperparameters, schedule and formulas; only the implementation differs:
+
+* **Networks.** Actor: MLP ``obs -> hidden (ReLU) -> 2*act_dim`` (mean, log-std clamped to
+  [-20, 2]); action ``a = tanh(mean + std * eps)``. Twin critics ``Q_i(obs, a)``: MLPs on
+  ``concat(obs, a)``, stored *stacked* (weights of shape (2, in, out)) so both run as one batched
+  matmul. Initialisation as ``torch.nn.Linear`` (uniform +-1/sqrt(fan_in)).
+* **Losses** (per gradient step, batch B sampled uniformly from the replay buffer), in SB3's order:
+
+  1. ``a_pi, logp = actor(obs)`` with ``logp = sum(log N(u; mean, std)) - sum(log(1 - a_pi^2 + 1e-6))``.
+  2. ``ent_coef = exp(log_alpha)`` ('auto': then one Adam step on
+     ``-(log_alpha * (logp + target_entropy)).mean()``, target entropy ``-act_dim``), or the fixed alpha.
+  3. Target: ``y = r + gamma * (1 - terminated) * (min_i Qtarget_i(obs', a') - ent_coef * logp')``
+     with ``a', logp' = actor(obs')`` (no gradient). Truncation is not termination.
+  4. Critic loss ``0.5 * sum_i mean((Q_i(obs, a) - y)^2)``; one Adam step on the critics.
+  5. Actor loss ``mean(ent_coef * logp - min_i Q_i(obs, a_pi))`` with the *updated* critics
+     (their weights held fixed); one Adam step on the actor.
+  6. Polyak: ``target = (1 - tau) * target + tau * critic``.
+
+* **Schedule**, as SB3 with ``train_freq=1, gradient_steps=1``: each environment step stores one
+  transition, then (once more than ``learning_starts`` steps were taken) does ``gradient_steps``
+  updates. The first ``learning_starts`` actions are uniform random.
+
+Why it is fast: no autograd and no ``nn.Module``. The backward passes of these small MLPs are
+written out (a dozen matmuls, see :func:`_critic_backward` / :func:`_actor_backward`), each
+network's parameters, gradients and Adam moments live in one flat float32 vector (so one fused
+Adam kernel and one polyak update per network), and environment-side action selection runs as a
+NumPy forward pass on views of the same parameter memory. The manual gradients are checked
+against torch autograd and against SB3's loss formulas in ``tests/test_fast_sac.py``.
+
+Determinism: one ``torch.Generator`` (batch indices, policy noise in updates) and one NumPy
+``Generator`` (exploration noise, warm-up actions, episode seeds) per run, both saved in every
+checkpoint, so a resumed run continues bit-identically (the episode in progress is rebuilt by
+replaying its actions from the replay buffer; see :meth:`FastSAC._begin_episode`).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import zipfile
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pathtrack.training.numpy_policy import NumpyActor
+
+FORMAT_VERSION = 1
+LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
+SQUASH_EPS = 1e-6  # SB3's epsilon in log(1 - tanh(u)^2 + eps)
+HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
+
+
+# --- parameters: one flat vector per network, views per layer ------------------------------------
+class FlatParams:
+    """A network's parameters (and gradients) in one flat tensor; ``W[i]``/``b[i]`` are views into it.
+
+    Layer ``i`` maps ``x @ W[i] + b[i]``; with ``stack=2`` every weight has a leading axis of 2
+    (twin critics) and biases are shaped (2, 1, out) so they broadcast over the batch.
+    """
+
+    def __init__(self, sizes: list[int], stack: int | None = None) -> None:
+        self.sizes = sizes
+        shapes = []
+        for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
+            shapes.append((stack, fan_in, fan_out) if stack else (fan_in, fan_out))
+            shapes.append((stack, 1, fan_out) if stack else (fan_out,))
+        total = sum(math.prod(s) for s in shapes)
+        self.data = torch.zeros(total)
+        self.grad = torch.zeros(total)
+        self.W, self.b, self.gW, self.gb = [], [], [], []
+        at = 0
+        for i, shape in enumerate(shapes):
+            n = math.prod(shape)
+            view, gview = self.data[at : at + n].view(shape), self.grad[at : at + n].view(shape)
+            (self.W if i % 2 == 0 else self.b).append(view)
+            (self.gW if i % 2 == 0 else self.gb).append(gview)
+            at += n
+
+    def init_like_torch_linear(self, gen: torch.Generator) -> None:
+        for w, b in zip(self.W, self.b):
+            bound = 1.0 / math.sqrt(w.shape[-2])
+            w.uniform_(-bound, bound, generator=gen)
+            b.uniform_(-bound, bound, generator=gen)
+
+
+def _mlp_forward(p: FlatParams, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
+    """Output and the post-ReLU activations (the backward pass needs them). ``x``: (B, in) or (2, B, in)."""
+    hidden = []
+    h = x
+    for w, b in zip(p.W[:-1], p.b[:-1]):
+        h = torch.relu_(torch.baddbmm(b, h, w) if w.dim() == 3 else torch.addmm(b, h, w))
+        hidden.append(h)
+    w, b = p.W[-1], p.b[-1]
+    return (torch.baddbmm(b, h, w) if w.dim() == 3 else torch.addmm(b, h, w)), hidden
+
+
+def _relu_backward(d: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+    """``d * (h > 0)``: the ReLU derivative (the kernel autograd uses; boolean masks are slow on CPU)."""
+    return torch.ops.aten.threshold_backward(d, h, 0.0)
+
+
+def _mlp_backward(p: FlatParams, x: torch.Tensor, hidden: list[torch.Tensor], d_out: torch.Tensor, write_grads: bool, input_cols: slice | None = None):
+    """Backpropagate ``d_out`` (dL/d output) through the ReLU MLP.
+
+    Writes dL/dW, dL/db into ``p.gW``/``p.gb`` when ``write_grads``; returns dL/d input[..., input_cols]
+    when ``input_cols`` is given (the actor loss needs dQ/da only, not the critic weights' gradients).
+    """
+    stacked = p.W[0].dim() == 3
+    inputs = [x, *hidden]
+    d = d_out
+    for i in range(len(p.W) - 1, -1, -1):
+        if write_grads:
+            a_in = inputs[i]
+            if stacked:
+                torch.bmm(a_in.transpose(1, 2), d, out=p.gW[i])
+                torch.sum(d, dim=1, keepdim=True, out=p.gb[i])
+            else:
+                torch.mm(a_in.t(), d, out=p.gW[i])
+                torch.sum(d, dim=0, out=p.gb[i])
+        if i > 0:
+            w = p.W[i]
+            if d.shape[-1] == 1:  # (.., B, 1) @ (.., 1, H): an outer product
+                d = d * w.transpose(-1, -2)
+            else:
+                d = torch.bmm(d, w.transpose(1, 2)) if stacked else torch.mm(d, w.t())
+            d = _relu_backward(d, hidden[i - 1])
+        elif input_cols is not None:
+            w_in = p.W[0][..., input_cols, :]
+            return torch.bmm(d, w_in.transpose(1, 2)) if stacked else torch.mm(d, w_in.t())
+    return None
+
+
+# --- the squashed Gaussian policy ---------------------------------------------------------------
+def _squash(out: torch.Tensor, eps: torch.Tensor, act_dim: int):
+    """``a = tanh(mean + std * eps)`` and its log-probability (SB3's SquashedDiagGaussianDistribution)."""
+    mean, log_std_raw = out[:, :act_dim], out[:, act_dim:]
+    log_std = log_std_raw.clamp(LOG_STD_MIN, LOG_STD_MAX)
+    std = log_std.exp()
+    a = torch.tanh(mean + std * eps)
+    one_minus_a2 = 1.0 - a * a
+    logp = (-0.5 * eps * eps - log_std).sum(1) - act_dim * HALF_LOG_2PI - torch.log(one_minus_a2 + SQUASH_EPS).sum(1)
+    return a, logp, (log_std_raw, std, eps, a, one_minus_a2)
+
+
+def _squash_backward(d_a: torch.Tensor, d_logp: float, cache) -> torch.Tensor:
+    """dL/d actor output given dL/da (B, A) and a constant dL/dlogp per sample."""
+    log_std_raw, std, eps, a, one_minus_a2 = cache
+    # u = mean + std * eps; a = tanh(u); d a/du = 1 - a^2; d[-log(1 - a^2 + e)]/du = 2a(1 - a^2)/(1 - a^2 + e).
+    d_u = d_a * one_minus_a2 + d_logp * 2.0 * a * one_minus_a2 / (one_minus_a2 + SQUASH_EPS)
+    # d logp / d log_std = -1 per dimension (the Gaussian term's dependence through u cancels exactly).
+    d_log_std = (d_u * std * eps - d_logp) * ((log_std_raw >= LOG_STD_MIN) & (log_std_raw <= LOG_STD_MAX))
+    return torch.cat([d_u, d_log_std], dim=1)
+
+
+# --- optimiser ----------------------------------------------------------------------------------------
+class Adam:
+    """``torch.optim.Adam`` (SB3's settings: betas 0.9/0.999, eps 1e-8, no weight decay) on one flat
+    vector, as torch's single fused CPU kernel; the backward passes write ``grad`` in place."""
+
+    def __init__(self, param: torch.Tensor, grad: torch.Tensor, lr: float) -> None:
+        self.param, self.grad, self.lr = param, grad, lr
+        self.exp_avg = torch.zeros_like(param)
+        self.exp_avg_sq = torch.zeros_like(param)
+        self.steps = torch.zeros((), dtype=torch.float32)
+
+    def step(self) -> None:
+        self.steps += 1  # the fused kernel reads the already-incremented count, as torch.optim.Adam passes it
+        torch._fused_adam_(
+            [self.param], [self.grad], [self.exp_avg], [self.exp_avg_sq], [], [self.steps],
+            lr=self.lr, beta1=0.9, beta2=0.999, weight_decay=0.0, eps=1e-8, amsgrad=False, maximize=False,
+        )  # fmt: skip
+
+    def state(self) -> dict[str, np.ndarray]:
+        return {"exp_avg": self.exp_avg.numpy(), "exp_avg_sq": self.exp_avg_sq.numpy(), "steps": self.steps.numpy()}
+
+    def load_state(self, arrays: dict[str, np.ndarray]) -> None:
+        self.exp_avg.copy_(torch.from_numpy(arrays["exp_avg"]))
+        self.exp_avg_sq.copy_(torch.from_numpy(arrays["exp_avg_sq"]))
+        self.steps.copy_(torch.from_numpy(arrays["steps"]))
+
+
+# --- replay buffer ----------------------------------------------------------------------------------
+class Replay:
+    """Float32 ring buffer; attribute names as SB3's ReplayBuffer so ``training/replay.py`` checkpoints it.
+
+    ``dones`` holds *termination* only (SB3 stores done and timeout and masks with ``1 - timeout``).
+    """
+
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int) -> None:
+        self.buffer_size = capacity
+        self._t = {
+            "observations": torch.zeros(capacity, obs_dim),
+            "next_observations": torch.zeros(capacity, obs_dim),
+            "actions": torch.zeros(capacity, act_dim),
+            "rewards": torch.zeros(capacity),
+            "dones": torch.zeros(capacity),
+        }
+        for name, t in self._t.items():  # NumPy views of the same memory
+            setattr(self, name, t.numpy())
+        self.pos = 0
+        self.full = False
+
+    def size(self) -> int:
+        return self.buffer_size if self.full else self.pos
+
+    def add(self, obs, action, reward: float, next_obs, terminated: bool) -> None:
+        i = self.pos
+        self.observations[i] = obs
+        self.next_observations[i] = next_obs
+        self.actions[i] = action
+        self.rewards[i] = reward
+        self.dones[i] = float(terminated)
+        self.pos = (i + 1) % self.buffer_size
+        self.full = self.full or self.pos == 0
+
+    def sample(self, batch_size: int, gen: torch.Generator):
+        idx = torch.randint(0, self.size(), (batch_size,), generator=gen)
+        t = self._t
+        return (
+            t["observations"].index_select(0, idx),
+            t["actions"].index_select(0, idx),
+            t["rewards"].index_select(0, idx),
+            t["next_observations"].index_select(0, idx),
+            t["dones"].index_select(0, idx),
+        )
+
+    def last(self, n: int) -> dict[str, np.ndarray]:
+        """The ``n`` most recent transitions, oldest first."""
+        idx = (self.pos - n + np.arange(n)) % self.buffer_size
+        return {k: getattr(self, k)[idx] for k in ("observations", "actions", "next_observations")}
+
+
+class _Space:
+    """Just enough of a gymnasium Box for load checks (shape, bounds) without holding the env."""
+
+    def __init__(self, shape, low=None, high=None) -> None:
+        import gymnasium as gym
+
+        self._box = gym.spaces.Box(
+            -np.inf if low is None else np.asarray(low, np.float32),
+            np.inf if high is None else np.asarray(high, np.float32),
+            shape=shape,
+            dtype=np.float32,
+        )
+
+    def __getattr__(self, name):
+        return getattr(self._box, name)
+
+
+# --- the agent ----------------------------------------------------------------------------------------
+class FastSAC:
+    """SAC agent: ``learn`` on an environment, ``predict`` like SB3, ``save``/``load`` (training state included)."""
+
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        low,
+        high,
+        *,
+        hidden_sizes=(200, 200),
+        learning_rate: float = 1e-3,
+        buffer_size: int = 1_000_000,
+        batch_size: int = 128,
+        gamma: float = 0.99,
+        tau: float = 0.01,
+        learning_starts: int = 1000,
+        train_freq: int = 1,
+        gradient_steps: int = 1,
+        ent_coef: float | str = 1e-3,
+        seed: int = 0,
+    ) -> None:
+        self.obs_dim, self.act_dim = int(obs_dim), int(act_dim)
+        self.hyper = {
+            "hidden_sizes": [int(h) for h in hidden_sizes],
+            "learning_rate": float(learning_rate),
+            "buffer_size": int(buffer_size),
+            "batch_size": int(batch_size),
+            "gamma": float(gamma),
+            "tau": float(tau),
+            "learning_starts": int(learning_starts),
+            "train_freq": int(train_freq),
+            "gradient_steps": int(gradient_steps),
+            "ent_coef": ent_coef if ent_coef == "auto" else float(ent_coef),
+            "seed": int(seed),
+        }
+        self.low = np.asarray(low, np.float32).reshape(self.act_dim)
+        self.high = np.asarray(high, np.float32).reshape(self.act_dim)
+        if not (np.all(np.isfinite(self.low)) and np.all(np.isfinite(self.high))):
+            raise ValueError("SAC needs a bounded action space")
+        self.observation_space = _Space((self.obs_dim,))
+        self.action_space = _Space((self.act_dim,), self.low, self.high)
+        h = self.hyper["hidden_sizes"]
+        self.gen = torch.Generator().manual_seed(int(seed))
+        self.rng = np.random.default_rng(seed)
+        self.actor = FlatParams([self.obs_dim, *h, 2 * self.act_dim])
+        self.critic = FlatParams([self.obs_dim + self.act_dim, *h, 1], stack=2)
+        self.actor.init_like_torch_linear(self.gen)
+        self.critic.init_like_torch_linear(self.gen)
+        self.critic_target = self.critic.data.clone()
+        self._target = FlatParams.__new__(FlatParams)  # views of critic_target, same layout as the critic
+        self._target.W = [self._view(self.critic_target, self.critic, w) for w in self.critic.W]
+        self._target.b = [self._view(self.critic_target, self.critic, b) for b in self.critic.b]
+        lr = self.hyper["learning_rate"]
+        self.actor_opt = Adam(self.actor.data, self.actor.grad, lr)
+        self.critic_opt = Adam(self.critic.data, self.critic.grad, lr)
+        if self.hyper["ent_coef"] == "auto":
+            self.log_alpha = torch.zeros(1)  # SB3: initial ent_coef 1.0
+            self.alpha_opt = Adam(self.log_alpha, torch.zeros(1), lr)
+            self.target_entropy = -float(self.act_dim)
+        else:
+            self.log_alpha = None
+            self.alpha_opt = None
+        self.replay_buffer = Replay(self.hyper["buffer_size"], self.obs_dim, self.act_dim)
+        self.numpy_actor = NumpyActor.from_flat(self.actor.data.numpy(), self.obs_dim, self.act_dim, h, self.low, self.high)
+        self.num_timesteps = 0
+        self.n_updates = 0
+        self.episode_index = 0  # episodes started so far (seeds the env reset)
+        self.episode_steps = 0  # steps into the current episode
+        self.episode_return = 0.0
+        self.episode_returns: list[float] = []  # finished episodes, most recent last (last 100 kept)
+        self._obs: np.ndarray | None = None
+        self.last_losses: dict[str, float] = {}
+
+    @staticmethod
+    def _view(flat: torch.Tensor, like: FlatParams, view: torch.Tensor) -> torch.Tensor:
+        offset = view.storage_offset() - like.data.storage_offset()
+        return flat[offset : offset + view.numel()].view(view.shape)
+
+    @classmethod
+    def from_config(cls, sac_config, env, seed: int) -> FastSAC:
+        kw = sac_config.model_dump()
+        return cls(env.observation_space.shape[0], env.action_space.shape[0], env.action_space.low, env.action_space.high, seed=seed, **kw)
+
+    # --- acting --------------------------------------------------------------------------------
+    def _scale(self, a: np.ndarray) -> np.ndarray:
+        return self.low + 0.5 * (a + 1.0) * (self.high - self.low)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        """SB3-compatible: ``(action in the env's bounds, None)``."""
+        obs = np.asarray(obs, dtype=np.float32)
+        noise = None if deterministic else self.rng.standard_normal((*obs.shape[:-1], self.act_dim)).astype(np.float32)
+        return self._scale(self.numpy_actor.squashed(obs, noise)), None
+
+    # --- one gradient step ------------------------------------------------------------------------
+    @torch.no_grad()
+    def update(self) -> None:
+        hp = self.hyper
+        B, A = hp["batch_size"], self.act_dim
+        obs, act, rew, next_obs, done = self.replay_buffer.sample(B, self.gen)
+
+        # 1. The current policy on obs (for the entropy and actor losses) and on next_obs (for the
+        #    target): the same weights, so one forward pass over both halves of a 2B batch.
+        out_both, hidden_both = _mlp_forward(self.actor, torch.cat([obs, next_obs], 0))
+        actor_hidden = [h[:B] for h in hidden_both]
+        a_pi, logp, squash_cache = _squash(out_both[:B], torch.randn(B, A, generator=self.gen), A)
+
+        # 2. Entropy weight (SB3 uses the value from before this step's alpha update).
+        if self.log_alpha is not None:
+            alpha = float(self.log_alpha.exp())
+            self.alpha_opt.grad.fill_(-float((logp + self.target_entropy).mean()))
+            self.alpha_opt.step()
+        else:
+            alpha = hp["ent_coef"]
+
+        # 3. Soft Bellman target with the target critics.
+        next_a, next_logp, _ = _squash(out_both[B:], torch.randn(B, A, generator=self.gen), A)
+        next_q, _ = _mlp_forward(self._target, torch.cat([next_obs, next_a], 1).expand(2, B, -1))
+        next_v = next_q.squeeze(-1).min(0).values - alpha * next_logp
+        y = rew + (1.0 - done) * hp["gamma"] * next_v
+
+        # 4. Critic loss 0.5 * sum_i mean((Q_i - y)^2); gradient dL/dQ_i = (Q_i - y) / B.
+        x = torch.cat([obs, act], 1).expand(2, B, -1)
+        q, critic_hidden = _mlp_forward(self.critic, x)
+        err = q.squeeze(-1) - y
+        _mlp_backward(self.critic, x, critic_hidden, (err / B).unsqueeze(-1), write_grads=True)
+        self.critic_opt.step()
+
+        # 5. Actor loss mean(alpha * logp - min_i Q_i(obs, a_pi)) with the updated critics, held fixed.
+        x_pi = torch.cat([obs, a_pi], 1).expand(2, B, -1)
+        q_pi, pi_hidden = _mlp_forward(self.critic, x_pi)
+        q_pi = q_pi.squeeze(-1)
+        first_is_min = q_pi[0] <= q_pi[1]  # torch.min(dim) picks the first of equal values
+        d_q = torch.stack([first_is_min, ~first_is_min]).to(q_pi.dtype).mul_(-1.0 / B).unsqueeze(-1)
+        d_a = _mlp_backward(self.critic, x_pi, pi_hidden, d_q, write_grads=False, input_cols=slice(self.obs_dim, None)).sum(0)
+        d_out = _squash_backward(d_a, alpha / B, squash_cache)
+        _mlp_backward(self.actor, obs, actor_hidden, d_out, write_grads=True)
+        self.actor_opt.step()
+
+        # 6. Polyak averaging, in SB3's arithmetic (mul then add).
+        self.critic_target.mul_(1.0 - hp["tau"]).add_(self.critic.data, alpha=hp["tau"])
+        self.n_updates += 1
+        self._last = (err, q_pi, logp, alpha)
+
+    def losses(self) -> dict[str, float]:
+        """Losses of the last gradient step (computed on demand: not in the hot loop)."""
+        if not hasattr(self, "_last"):
+            return {}
+        err, q_pi, logp, alpha = self._last
+        return {
+            "critic_loss": float(0.5 * (err * err).mean(1).sum()),
+            "actor_loss": float((alpha * logp - q_pi.min(0).values).mean()),
+            "ent_coef": float(alpha),
+        }
+
+    # --- the environment loop -----------------------------------------------------------------
+    def _episode_seed(self, index: int) -> int:
+        return int(np.random.SeedSequence([self.hyper["seed"], index]).generate_state(1)[0])
+
+    def _begin_episode(self, env) -> None:
+        """Reset for a new episode, or (after loading a checkpoint) rebuild the one in progress.
+
+        The environment is deterministic given its reset seed and the actions, and the replay
+        buffer holds this episode's actions and observations: replaying them puts the env back
+        in the state the checkpoint was taken in. If the buffer does not hold them (not saved),
+        or the replay does not reproduce the stored observations, a fresh episode starts.
+        """
+        if self.episode_steps > 0:
+            n = self.episode_steps
+            if self.replay_buffer.size() >= n:
+                past = self.replay_buffer.last(n)
+                obs, _ = env.reset(seed=self._episode_seed(self.episode_index - 1))
+                same = np.array_equal(np.asarray(obs, np.float32), past["observations"][0])
+                for i in range(n):
+                    if not same:
+                        break
+                    obs, *_ = env.step(self._scale(past["actions"][i]))
+                    same = np.array_equal(np.asarray(obs, np.float32), past["next_observations"][i])
+                if same:
+                    self._obs = np.asarray(obs, np.float32)
+                    return
+        obs, _ = env.reset(seed=self._episode_seed(self.episode_index))
+        self.episode_index += 1
+        self.episode_steps = 0
+        self.episode_return = 0.0
+        self._obs = np.asarray(obs, np.float32)
+
+    def learn(self, env, total_timesteps: int, callback: Callable[[int], bool] | None = None) -> FastSAC:
+        """Step ``env`` until ``num_timesteps == total_timesteps`` (an absolute count) or ``callback(steps)`` is False.
+
+        ``callback`` runs after each step's transition is stored and its updates are done, so a
+        checkpoint taken there is consistent.
+        """
+        hp = self.hyper
+        starts, freq, grad_steps = hp["learning_starts"], hp["train_freq"], hp["gradient_steps"]
+        if self._obs is None:
+            self._begin_episode(env)
+        rng, actor, buf = self.rng, self.numpy_actor, self.replay_buffer
+        while self.num_timesteps < total_timesteps:
+            obs = self._obs
+            if self.num_timesteps < starts:
+                a = rng.uniform(-1.0, 1.0, self.act_dim).astype(np.float32)
+            else:
+                a = actor.squashed(obs, rng.standard_normal(self.act_dim).astype(np.float32))
+            next_obs, reward, terminated, truncated, _ = env.step(self._scale(a))
+            next_obs = np.asarray(next_obs, np.float32)
+            buf.add(obs, a, reward, next_obs, terminated)
+            self.num_timesteps += 1
+            self.episode_steps += 1
+            self.episode_return += float(reward)
+            if terminated or truncated:
+                self.episode_returns = [*self.episode_returns[-99:], self.episode_return]
+                self.episode_steps = 0
+                self._begin_episode(env)
+            else:
+                self._obs = next_obs
+            if self.num_timesteps > starts and self.num_timesteps % freq == 0:
+                for _ in range(grad_steps):
+                    self.update()
+            if callback is not None and not callback(self.num_timesteps):
+                break
+        return self
+
+    # --- files ---------------------------------------------------------------------------------
+    def _meta(self) -> dict:
+        return {
+            "format": "pathtrack-fast-sac",
+            "version": FORMAT_VERSION,
+            "obs_dim": self.obs_dim,
+            "act_dim": self.act_dim,
+            "hidden_sizes": self.hyper["hidden_sizes"],
+            "low": self.low.tolist(),
+            "high": self.high.tolist(),
+            "hyper": self.hyper,
+            "num_timesteps": self.num_timesteps,
+            "n_updates": self.n_updates,
+            "episode_index": self.episode_index,
+            "episode_steps": self.episode_steps,
+            "episode_return": self.episode_return,
+            "episode_returns": self.episode_returns,
+            "numpy_rng": self.rng.bit_generator.state,
+        }
+
+    def _arrays(self) -> dict[str, np.ndarray]:
+        arrays = {
+            "actor": self.actor.data.numpy(),
+            "critic": self.critic.data.numpy(),
+            "critic_target": self.critic_target.numpy(),
+            "torch_rng": self.gen.get_state().numpy(),
+        }
+        opts = {"actor_opt": self.actor_opt, "critic_opt": self.critic_opt}
+        if self.alpha_opt is not None:
+            opts["alpha_opt"] = self.alpha_opt
+            arrays["log_alpha"] = self.log_alpha.numpy()
+        for name, opt in opts.items():
+            for key, value in opt.state().items():
+                arrays[f"{name}.{key}"] = value
+        return arrays
+
+    def save(self, path: str | Path) -> None:
+        """A zip with ``fast_sac.json`` (layout, hyperparameters, counters, NumPy RNG) and ``arrays.npz``."""
+        buf = io.BytesIO()
+        np.savez(buf, **self._arrays())
+        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_STORED) as zf:
+            zf.writestr("fast_sac.json", json.dumps(self._meta()))
+            zf.writestr("arrays.npz", buf.getvalue())
+
+    @staticmethod
+    def is_fast_model(path: str | Path) -> bool:
+        try:
+            with zipfile.ZipFile(path) as zf:
+                return "fast_sac.json" in zf.namelist()
+        except (OSError, zipfile.BadZipFile):
+            return False
+
+    @classmethod
+    def load(cls, path: str | Path) -> FastSAC:
+        with zipfile.ZipFile(path) as zf:
+            meta = json.loads(zf.read("fast_sac.json"))
+            if meta.get("format") != "pathtrack-fast-sac" or meta.get("version") != FORMAT_VERSION:
+                raise ValueError(f"{path}: unsupported fast-SAC model format {meta.get('format')!r} v{meta.get('version')}")
+            with np.load(io.BytesIO(zf.read("arrays.npz"))) as data:
+                arrays = {k: data[k] for k in data.files}
+        model = cls(meta["obs_dim"], meta["act_dim"], meta["low"], meta["high"], **meta["hyper"])
+        model.actor.data.copy_(torch.from_numpy(arrays["actor"]))
+        model.critic.data.copy_(torch.from_numpy(arrays["critic"]))
+        model.critic_target.copy_(torch.from_numpy(arrays["critic_target"]))
+        model.gen.set_state(torch.from_numpy(arrays["torch_rng"]))
+        opts = {"actor_opt": model.actor_opt, "critic_opt": model.critic_opt}
+        if model.alpha_opt is not None:
+            model.log_alpha.copy_(torch.from_numpy(arrays["log_alpha"]))
+            opts["alpha_opt"] = model.alpha_opt
+        for name, opt in opts.items():
+            opt.load_state({key: arrays[f"{name}.{key}"] for key in ("exp_avg", "exp_avg_sq", "steps")})
+        model.rng.bit_generator.state = meta["numpy_rng"]
+        for key in ("num_timesteps", "n_updates", "episode_index", "episode_steps", "episode_return", "episode_returns"):
+            setattr(model, key, meta[key])
+        return model
