@@ -1,7 +1,8 @@
 """Proof that it learns: a short real SAC run on the UR5 cuts the tracking error of the untrained policy.
 
-This is a real training run (about a minute on a 2-core CPU), not a mock: the deterministic
-policy is evaluated on the tracking metrics before and after, on the same path.
+This is a real training run (about a minute on a 2-core CPU with SB3, less with the fast backend),
+not a mock: the deterministic policy is evaluated on the tracking metrics before and after, on the
+same path. Every training backend must pass the same factor.
 """
 
 import pytest
@@ -16,10 +17,12 @@ REQUIRED_FACTOR = 0.35
 
 
 @pytest.mark.slow
-def test_sac_learns_to_track_the_ur5_path(tmp_path):
+@pytest.mark.parametrize("backend", ["sb3", "fast"])
+def test_sac_learns_to_track_the_ur5_path(tmp_path, backend):
     config = load_run_config(
         "ur5_position",
         [
+            f"train.backend={backend}",
             "train.total_steps=3000",
             "train.eval_every=1000",
             "train.checkpoint_every=3000",
@@ -39,6 +42,6 @@ def test_sac_learns_to_track_the_ur5_path(tmp_path):
     trainer.train()
     after = evaluate(env, PolicyTracker(trainer.model), episodes=1, seed=1_000_000)["mean_tracking_error"]["mean"]
     best = min(r["mean_tracking_error"] for r in trainer.rows)
-    print(f"untrained {before:.4f} m, after 3000 steps {after:.4f} m, best evaluated {best:.4f} m")
+    print(f"{backend}: untrained {before:.4f} m, after 3000 steps {after:.4f} m, best evaluated {best:.4f} m")
     assert best < REQUIRED_FACTOR * before
     assert after < 0.6 * before

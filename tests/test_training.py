@@ -220,3 +220,82 @@ def test_cli_demo_runs_end_to_end(tmp_path, capsys):
     assert "learned policy vs Jacobian IK" in out and "average error between tracks" in out
     assert (run_dir / "plots" / "tracks.png").is_file() and (run_dir / "plots" / "training_curve.png").is_file()
     assert load_run_config(run_dir / "config.yaml").train.total_steps == 200
+
+
+FAST = [*TINY, "train.backend=fast"]
+
+
+def _weights(path):
+    from pathtrack.training.fast_sac import FastSAC
+
+    m = FastSAC.load(path)
+    return {"actor": m.actor.data.clone(), "critic": m.critic.data.clone(), "target": m.critic_target.clone()}
+
+
+@pytest.mark.parametrize("stop_at", [100, 150], ids=["at-a-checkpoint", "mid-episode"])
+def test_fast_backend_resumes_exactly(tmp_path, monkeypatch, stop_at):
+    """Interrupted and resumed, the fast backend ends bit-identical to an uninterrupted run of the same seed."""
+    import torch
+
+    config = load_run_config("ur5_velocity", FAST)
+    straight = tmp_path / "straight"
+    train(config, straight, show_progress=False)
+
+    run_dir = tmp_path / "interrupted"
+    original = Trainer.progress_update
+
+    def stop_at_step(self, steps):
+        original(self, steps)
+        if steps == stop_at:
+            self.stop_requested = True  # what SIGINT / SIGTERM do
+
+    monkeypatch.setattr(Trainer, "progress_update", stop_at_step)
+    with pytest.raises(TrainingInterrupted) as stopped:
+        train(config, run_dir, show_progress=False)
+    assert stopped.value.steps == stop_at
+    monkeypatch.setattr(Trainer, "progress_update", original)
+    trainer = Trainer(config, run_dir, show_progress=False)
+    assert trainer.train(resume=True).steps == 300
+    assert trainer.model.replay_buffer.size() == 300
+
+    a, b = _weights(RunDirectory(straight).model_file), _weights(RunDirectory(run_dir).model_file)
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]  # noqa: E731
+    assert strip(read_curve(RunDirectory(straight).curve_file)) == strip(read_curve(RunDirectory(run_dir).curve_file))
+
+
+def test_fast_backend_run_directory_and_eval(tmp_path):
+    run_dir = tmp_path / "fast"
+    config = load_run_config("ur5_velocity", FAST)
+    result = train(config, run_dir, show_progress=False)
+    run = RunDirectory(run_dir)
+    assert result.steps == 300 and run.model_file.is_file() and run.best_model_file.is_file()
+    assert [r["steps"] for r in read_curve(run.curve_file)] == [100, 200, 300]
+    assert any(run.tensorboard_dir.rglob("events.out.tfevents.*"))
+    model = load_policy(run.policy_file(), "sac")
+    assert type(model).__name__ == "FastSAC"
+    best = min(r["mean_tracking_error"] for r in read_curve(run.curve_file))
+    evaluated = evaluate_run(run_dir, write=False)
+    assert evaluated["metrics"]["policy"]["mean_tracking_error"]["mean"] == pytest.approx(best, rel=1e-6)
+    with pytest.raises(ConfigError, match="expects observations of shape"):
+        from pathtrack.envs import PathTrackingEnv
+
+        load_policy(run.policy_file(), "sac", PathTrackingEnv(robot="iiwa7"))
+    # A numpy-only deployment actor gives the same actions as the loaded model.
+    from pathtrack.training.numpy_policy import NumpyActor
+
+    obs = np.random.default_rng(0).normal(size=(4, model.obs_dim)).astype(np.float32)
+    np.testing.assert_allclose(NumpyActor.load(run.policy_file())(obs), model.predict(obs)[0], atol=1e-6)
+
+
+def test_backend_validation_errors():
+    with pytest.raises(ConfigError, match="train.backend"):
+        load_run_config("ur5_velocity", ["train.backend=jax"])
+    with pytest.raises(ConfigError, match="'sb3', 'fast'"):
+        load_run_config("two_link_dqn", ["train.algorithm=dqn", "train.backend=fast"])
+    # DQN chosen implicitly by discrete actions: refused when training starts, before anything is written.
+    implicit = load_run_config("two_link_dqn", ["train.algorithm=null", "train.backend=fast"])
+    from pathtrack.training.trainer import build_algorithm, make_env
+
+    with pytest.raises(ConfigError, match="'sb3', 'fast'"):
+        build_algorithm(implicit, make_env(implicit))

@@ -272,6 +272,18 @@ class TrainConfig(_Strict):
     checkpoint_every: int = Field(default=10_000, ge=1)
     save_replay_buffer: bool = True
     torch_threads: int = Field(default=1, ge=1, le=256)
+    backend: Literal["sb3", "fast"] = Field(
+        default="sb3",
+        description="Training implementation: 'sb3' (Stable-Baselines3, SAC and DQN) or 'fast' (pathtrack's own "
+        "SAC, pathtrack/training/fast_sac.py: the same algorithm and hyperparameters, several times the "
+        "gradient steps per second on a CPU; SAC only). See docs/training-backends.md.",
+    )
+
+    @model_validator(mode="after")
+    def _backend_fits_algorithm(self) -> TrainConfig:
+        if self.backend == "fast" and self.algorithm == "dqn":
+            raise ValueError("train.backend 'fast' implements SAC only; for DQN use train.backend 'sb3' (allowed: 'sb3', 'fast')")
+        return self
 
 
 class RunConfig(_Strict):

@@ -45,6 +45,7 @@ import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import torch
 
@@ -194,15 +195,19 @@ class Replay:
 
     def __init__(self, capacity: int, obs_dim: int, act_dim: int) -> None:
         self.buffer_size = capacity
-        self._t = {
-            "observations": torch.zeros(capacity, obs_dim),
-            "next_observations": torch.zeros(capacity, obs_dim),
-            "actions": torch.zeros(capacity, act_dim),
-            "rewards": torch.zeros(capacity),
-            "dones": torch.zeros(capacity),
+        # np.zeros maps untouched pages lazily: memory grows as the buffer fills, not at creation.
+        shapes = {
+            "observations": (capacity, obs_dim),
+            "next_observations": (capacity, obs_dim),
+            "actions": (capacity, act_dim),
+            "rewards": (capacity,),
+            "dones": (capacity,),
         }
-        for name, t in self._t.items():  # NumPy views of the same memory
-            setattr(self, name, t.numpy())
+        self._t = {}
+        for name, shape in shapes.items():
+            array = np.zeros(shape, np.float32)
+            setattr(self, name, array)
+            self._t[name] = torch.from_numpy(array)  # torch view of the same memory, for index_select
         self.pos = 0
         self.full = False
 
@@ -234,23 +239,6 @@ class Replay:
         """The ``n`` most recent transitions, oldest first."""
         idx = (self.pos - n + np.arange(n)) % self.buffer_size
         return {k: getattr(self, k)[idx] for k in ("observations", "actions", "next_observations")}
-
-
-class _Space:
-    """Just enough of a gymnasium Box for load checks (shape, bounds) without holding the env."""
-
-    def __init__(self, shape, low=None, high=None) -> None:
-        import gymnasium as gym
-
-        self._box = gym.spaces.Box(
-            -np.inf if low is None else np.asarray(low, np.float32),
-            np.inf if high is None else np.asarray(high, np.float32),
-            shape=shape,
-            dtype=np.float32,
-        )
-
-    def __getattr__(self, name):
-        return getattr(self._box, name)
 
 
 # --- the agent ----------------------------------------------------------------------------------------
@@ -294,8 +282,8 @@ class FastSAC:
         self.high = np.asarray(high, np.float32).reshape(self.act_dim)
         if not (np.all(np.isfinite(self.low)) and np.all(np.isfinite(self.high))):
             raise ValueError("SAC needs a bounded action space")
-        self.observation_space = _Space((self.obs_dim,))
-        self.action_space = _Space((self.act_dim,), self.low, self.high)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.obs_dim,), np.float32)
+        self.action_space = gym.spaces.Box(self.low, self.high, (self.act_dim,), np.float32)
         h = self.hyper["hidden_sizes"]
         self.gen = torch.Generator().manual_seed(int(seed))
         self.rng = np.random.default_rng(seed)

@@ -1,4 +1,4 @@
-"""Trained policies as trackers: load an SB3 model and act deterministically from observations alone."""
+"""Trained policies as trackers: load a model (either backend's) and act deterministically from observations alone."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from stable_baselines3 import DQN, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from pathtrack.config import ConfigError
+from pathtrack.training.fast_sac import FastSAC
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"sac": SAC, "dqn": DQN}
 
@@ -17,7 +18,7 @@ ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"sac": SAC, "dqn": DQN}
 class PolicyTracker:
     """A learned tracker: it sees only the observation (no kinematic or dynamic model)."""
 
-    def __init__(self, model: BaseAlgorithm, deterministic: bool = True, name: str = "policy") -> None:
+    def __init__(self, model: BaseAlgorithm | FastSAC, deterministic: bool = True, name: str = "policy") -> None:
         self.model = model
         self.deterministic = deterministic
         self.name = name
@@ -30,17 +31,24 @@ class PolicyTracker:
         return int(action) if np.ndim(action) == 0 else action
 
 
-def load_policy(path: str | Path, algorithm: str, env=None) -> BaseAlgorithm:
-    """Load a saved model; check that it fits ``env``'s observation and action spaces."""
+def load_policy(path: str | Path, algorithm: str, env=None) -> BaseAlgorithm | FastSAC:
+    """Load a saved model of either backend (told apart by the file's contents); check that it fits ``env``'s spaces."""
     path = Path(path)
     if algorithm not in ALGORITHMS:
         raise ConfigError(f"unknown algorithm {algorithm!r}; valid: {sorted(ALGORITHMS)}")
     if not path.is_file():
         raise ConfigError(f"model file not found: {path}")
     if not zipfile.is_zipfile(path):
-        raise ConfigError(f"model file {path} is not a Stable-Baselines3 model (not a zip archive)")
+        raise ConfigError(f"model file {path} is not a Stable-Baselines3 or fast-SAC model (not a zip archive)")
     try:
-        model = ALGORITHMS[algorithm].load(path, device="cpu")
+        if FastSAC.is_fast_model(path):
+            if algorithm != "sac":
+                raise ConfigError(f"model file {path} is a fast-backend SAC model, not {algorithm.upper()}")
+            model = FastSAC.load(path)
+        else:
+            model = ALGORITHMS[algorithm].load(path, device="cpu")
+    except ConfigError:
+        raise
     except Exception as err:  # SB3 raises a variety of errors for foreign or damaged files
         raise ConfigError(f"cannot load {algorithm.upper()} model {path}: {type(err).__name__}: {err}") from None
     if env is not None:

@@ -1,10 +1,16 @@
-"""Train a tracker with Stable-Baselines3: the paper's DQN (two-link) or SAC (UR5, iiwa).
+"""Train a tracker: the paper's DQN (two-link) or SAC (UR5, iiwa), with Stable-Baselines3 or the fast SAC.
 
 ``train(config, run_dir)`` builds the environment and the algorithm from a validated
 :class:`~pathtrack.config.RunConfig`, evaluates the deterministic policy on the tracking
 metrics every ``eval_every`` steps (keeping the best model), checkpoints model and replay buffer
 every ``checkpoint_every`` steps, and on Ctrl-C or SIGTERM saves a checkpoint before it stops.
 ``train(..., resume=True)`` continues from the latest checkpoint.
+
+``train.backend`` chooses the implementation: ``sb3`` (Stable-Baselines3's SAC and DQN, driven
+through an SB3 callback) or ``fast`` (:class:`~pathtrack.training.fast_sac.FastSAC`, the same SAC
+in one file, driven through a per-step callback). Everything around the learning loop (evaluation,
+best model, learning curve, checkpoints, signals, progress bar) is shared: a model only needs
+``num_timesteps``, ``predict``, ``save`` and ``replay_buffer``.
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ from pathtrack.config import ConfigError, RunConfig
 from pathtrack.envs import PathTrackingEnv
 from pathtrack.evaluation import evaluate
 from pathtrack.storage import atomic_path, write_json, write_text
+from pathtrack.training.fast_sac import FastSAC
 from pathtrack.training.policy import PolicyTracker
 from pathtrack.training.replay import load_replay, save_replay
 from pathtrack.training.run_dir import RunDirectory
@@ -67,8 +74,19 @@ def make_env(config: RunConfig) -> Monitor:
     return Monitor(PathTrackingEnv(config.env))
 
 
-def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None) -> BaseAlgorithm:
-    """The SB3 algorithm with the configured (by default the paper's) hyperparameters."""
+def check_backend(config: RunConfig) -> None:
+    if config.train.backend == "fast" and config.algorithm != "sac":
+        raise ConfigError(
+            f"train.backend 'fast' implements SAC only, this run uses {config.algorithm.upper()}; "
+            "set train.backend to 'sb3' (allowed: 'sb3', 'fast')"
+        )
+
+
+def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None) -> BaseAlgorithm | FastSAC:
+    """The configured backend's algorithm with the configured (by default the paper's) hyperparameters."""
+    check_backend(config)
+    if config.train.backend == "fast":
+        return FastSAC.from_config(config.sac, env, seed=config.train.seed)
     hyper = config.sac if config.algorithm == "sac" else config.dqn
     kwargs = hyper.algorithm_kwargs()
     kwargs["policy_kwargs"]["activation_fn"] = torch.nn.ReLU
@@ -162,13 +180,17 @@ class Trainer:
         self.started = time.perf_counter()
         self.stop_requested = False
         self._bar: tqdm | None = None
-        self.model: BaseAlgorithm | None = None
+        self.model: BaseAlgorithm | FastSAC | None = None
         self.eval_env: PathTrackingEnv | None = None
+        self.fast = config.train.backend == "fast"
+        self._tb = None
 
     # --- lifecycle ---------------------------------------------------------------------------
     def train(self, resume: bool = False) -> TrainResult:
+        check_backend(self.config)
         torch.set_num_threads(self.config.train.torch_threads)
-        env = make_env(self.config)
+        # The fast backend keeps its own episode statistics; SB3 reads them from a Monitor wrapper.
+        env = PathTrackingEnv(self.config.env) if self.fast else make_env(self.config)
         self.eval_env = PathTrackingEnv(self.config.env)
         start_steps = 0
         if resume:
@@ -186,7 +208,10 @@ class Trainer:
         for s in previous:
             signal.signal(s, self._request_stop)
         try:
-            if start_steps < total:
+            if start_steps < total and self.fast:
+                self.progress_start(start_steps)
+                self.model.learn(env, total, callback=self._after_fast_step)
+            elif start_steps < total:
                 self.model.learn(
                     total_timesteps=total - start_steps,
                     callback=_TrackingCallback(self),
@@ -197,17 +222,47 @@ class Trainer:
             for s, handler in previous.items():
                 signal.signal(s, handler)
             self.progress_close()
+            if self._tb is not None:
+                self._tb.close()
+                self._tb = None
         steps = int(self.model.num_timesteps)
         if self.stop_requested:
             checkpoint = self.save_checkpoint(steps)
             raise TrainingInterrupted(steps, checkpoint)
         if not self.rows or self.rows[-1]["steps"] != steps:
-            recent = [float(x["r"]) for x in list(self.model.ep_info_buffer)[-10:]] if self.model.ep_info_buffer else []
-            self.evaluate_now(steps, float(np.mean(recent)) if recent else float("nan"))
+            self.evaluate_now(steps, self._recent_train_return())
         self.save_checkpoint(steps)
         with atomic_path(self.run.model_file, suffix=".zip") as tmp:
             self.model.save(tmp)
         return TrainResult(self.run, steps, self.wall_time(), self.best)
+
+    def _recent_train_return(self) -> float:
+        if self.fast:
+            recent = self.model.episode_returns[-10:]
+        else:
+            recent = [float(x["r"]) for x in list(self.model.ep_info_buffer)[-10:]] if self.model.ep_info_buffer else []
+        return float(np.mean(recent)) if recent else float("nan")
+
+    def _after_fast_step(self, steps: int) -> bool:
+        """The fast backend's per-step hook: the same schedule as :class:`_TrackingCallback`."""
+        self.progress_update(steps)
+        if steps % self.config.train.eval_every == 0:
+            self.evaluate_now(steps, self._recent_train_return())
+        if steps % self.config.train.checkpoint_every == 0:
+            self.save_checkpoint(steps)
+        return not self.stop_requested
+
+    def _log_fast(self, row: dict) -> None:
+        if self._tb is None:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self._tb = SummaryWriter(str(self.run.tensorboard_dir / "fast_sac"))
+        steps = row["steps"]
+        for key in ("mean_tracking_error", "final_distance", "eval_return"):
+            self._tb.add_scalar(f"eval/{key}", row[key], steps)
+        for key, value in self.model.losses().items():
+            self._tb.add_scalar(f"train/{key}", value, steps)
+        self._tb.flush()
 
     def _request_stop(self, signum, frame) -> None:
         # Finish the current environment step, checkpoint, then stop (see train()).
@@ -223,11 +278,20 @@ class Trainer:
         if latest is None:
             raise ConfigError(f"run {self.run.root} has no checkpoint to resume from")
         state = json.loads((latest / "state.json").read_text())
-        algo = {"sac": SAC, "dqn": DQN}[self.config.algorithm]
-        try:
-            self.model = algo.load(latest / "model.zip", env=env, device="cpu", tensorboard_log=str(self.run.tensorboard_dir))
-        except ValueError as err:
-            raise ConfigError(f"checkpoint {latest} does not fit this run's environment: {err}") from None
+        if self.fast:
+            if not FastSAC.is_fast_model(latest / "model.zip"):
+                raise ConfigError(f"checkpoint {latest} is not a fast-backend model (this run's train.backend is 'fast')")
+            self.model = FastSAC.load(latest / "model.zip")
+            if (self.model.obs_dim, self.model.act_dim) != (env.observation_space.shape[0], env.action_space.shape[0]):
+                raise ConfigError(f"checkpoint {latest} does not fit this run's environment")
+        else:
+            if FastSAC.is_fast_model(latest / "model.zip"):
+                raise ConfigError(f"checkpoint {latest} is a fast-backend model (this run's train.backend is 'sb3')")
+            algo = {"sac": SAC, "dqn": DQN}[self.config.algorithm]
+            try:
+                self.model = algo.load(latest / "model.zip", env=env, device="cpu", tensorboard_log=str(self.run.tensorboard_dir))
+            except ValueError as err:
+                raise ConfigError(f"checkpoint {latest} does not fit this run's environment: {err}") from None
         if (latest / "replay.npz").is_file():
             load_replay(self.model.replay_buffer, latest / "replay.npz")
         steps = int(state["steps"])
@@ -262,6 +326,8 @@ class Trainer:
             self.best = value
             with atomic_path(self.run.best_model_file, suffix=".zip") as tmp:
                 self.model.save(tmp)
+        if self.fast:
+            self._log_fast(row)
         if self._bar is not None:
             self._bar.set_postfix_str(f"err {row['mean_tracking_error']:.4f} m, final {row['final_distance']:.4f} m")
 
