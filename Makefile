@@ -19,9 +19,14 @@ demo: $(BIN)/.installed
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest -q
 
-# The quick measurements (a few minutes); benchmarks/learned_trackers.py trains for an hour and runs by hand.
+# The quick measurements (a few minutes); benchmarks/learned_trackers.py trains for an hour and runs by hand, and so
+# does the full benchmarks/time_to_accuracy.py (its reduced run here checks that it works).
 bench: $(BIN)/.installed
 	$(BIN)/python benchmarks/fk_accuracy.py
 	$(BIN)/python benchmarks/pid_settling.py
 	$(BIN)/python benchmarks/baseline_metrics.py
 	$(BIN)/python benchmarks/env_throughput.py
+	$(BIN)/python benchmarks/training_throughput.py
+	$(BIN)/python benchmarks/action_latency.py
+	$(BIN)/python benchmarks/train_memory.py
+	$(BIN)/python benchmarks/time_to_accuracy.py --seeds 0 --max-steps 6000 --eval-every 1000

@@ -1,0 +1,109 @@
+"""SAC training throughput: env steps per second, Stable-Baselines3 vs the fast backend, in the same run.
+
+    python benchmarks/training_throughput.py [--steps 1000] [--repeats 2] [--threads 1 2] [--json out.json]
+
+UR5 velocity control, the paper's SAC (2x200 ReLU actor and critics, batch 128, buffer 1e6), one
+gradient step per environment step (UTD 1). Each measurement first takes ``learning_starts``
+random steps (not timed), then times ``--steps`` steps with their updates. It also times the
+gradient step alone (``--updates`` of them on the filled buffer). Configurations alternate and the
+median of ``--repeats`` is reported, so load from other processes hits both alike; the ratio to
+SB3 at 1 thread is the number to read, not the absolute rates.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import time
+
+import torch
+
+from pathtrack.config import load_run_config
+from pathtrack.envs import PathTrackingEnv
+from pathtrack.training.trainer import build_algorithm, make_env
+
+
+def measure(backend: str, threads: int, steps: int, updates: int, warmup: int, seed: int = 0) -> dict:
+    torch.set_num_threads(threads)
+    config = load_run_config("ur5_velocity", [f"train.backend={backend}", f"sac.learning_starts={warmup}", f"train.seed={seed}"])
+    if backend == "fast":
+        env = PathTrackingEnv(config.env)
+        model = build_algorithm(config, env)
+        model.learn(env, warmup)
+        start = time.perf_counter()
+        model.learn(env, warmup + steps)
+        train_time = time.perf_counter() - start
+        start = time.perf_counter()
+        for _ in range(updates):
+            model.update()
+        update_time = time.perf_counter() - start
+    else:
+        model = build_algorithm(config, make_env(config))
+        model.learn(warmup)
+        start = time.perf_counter()
+        model.learn(steps, reset_num_timesteps=False)
+        train_time = time.perf_counter() - start
+        start = time.perf_counter()
+        model.train(gradient_steps=updates, batch_size=model.batch_size)
+        update_time = time.perf_counter() - start
+    env_alone = PathTrackingEnv(config.env)
+    env_alone.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(200):
+        _, _, term, trunc, _ = env_alone.step(env_alone.action_space.sample())
+        if term or trunc:
+            env_alone.reset()
+    env_step = (time.perf_counter() - start) / 200
+    return {
+        "backend": backend,
+        "threads": threads,
+        "env_steps_per_s": steps / train_time,
+        "update_ms": 1e3 * update_time / updates,
+        "env_step_ms": 1e3 * env_step,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=1000, help="timed env steps (each with one gradient step)")
+    parser.add_argument("--updates", type=int, default=300, help="timed gradient steps alone")
+    parser.add_argument("--warmup", type=int, default=1000, help="random steps before timing (learning_starts)")
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--json", default=None)
+    args = parser.parse_args()
+    configs = [(b, t) for t in args.threads for b in ("sb3", "fast")]
+    samples: dict[tuple, list[dict]] = {c: [] for c in configs}
+    for r in range(args.repeats):
+        for backend, threads in configs:
+            samples[(backend, threads)].append(measure(backend, threads, args.steps, args.updates, args.warmup, seed=r))
+    rows = []
+    for (backend, threads), runs in samples.items():
+        rows.append(
+            {
+                "backend": backend,
+                "threads": threads,
+                **{k: statistics.median(r[k] for r in runs) for k in ("env_steps_per_s", "update_ms", "env_step_ms")},
+            }
+        )
+    ref = next(r for r in rows if r["backend"] == "sb3" and r["threads"] == min(args.threads))
+    for r in rows:
+        r["speedup_vs_sb3"] = r["env_steps_per_s"] / ref["env_steps_per_s"]
+        r["update_speedup_vs_sb3"] = ref["update_ms"] / r["update_ms"]
+    print(f"machine: {platform.processor() or platform.machine()}, torch {torch.__version__}, {args.repeats} repeats (median)")
+    print("| backend | threads | env steps/s (UTD 1) | x SB3 | gradient step (ms) | x SB3 | env step alone (ms) |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for r in rows:
+        print(
+            f"| {r['backend']} | {r['threads']} | {r['env_steps_per_s']:.0f} | {r['speedup_vs_sb3']:.2f} | {r['update_ms']:.2f} "
+            f"| {r['update_speedup_vs_sb3']:.2f} | {r['env_step_ms']:.2f} |"
+        )
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"args": vars(args), "rows": rows}, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()
