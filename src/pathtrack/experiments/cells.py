@@ -9,6 +9,8 @@ leaves a store that the next call completes.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import shutil
 import time
@@ -98,9 +100,32 @@ def _differing_fields(a: dict, b: dict, prefix: str = "") -> list[str]:
     return out
 
 
+@contextlib.contextmanager
+def _cell_lock(run_dir: Path):
+    """Hold an exclusive lock on a cell while working on it.
+
+    A grid whose driver was killed can leave workers finishing their cell; a new ``reproduce``
+    must not train the same cell beside them. The lock file sits beside the run directory
+    (which may be removed and recreated) and dies with its holder.
+    """
+    lock = run_dir.parent / f"{run_dir.name}.lock"
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    with open(lock, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)  # waits for a leftover worker, then sees its finished run
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
 def run_cell(task: CellTask) -> CellOutcome:
     """Train (or resume or reuse) one cell for one seed, then write its missing evaluations."""
     config: RunConfig = validate(RunConfig, task.config, f"cell {task.key}")
+    with _cell_lock(Path(task.run_dir)):
+        return _run_cell_locked(task, config)
+
+
+def _run_cell_locked(task: CellTask, config: RunConfig) -> CellOutcome:
     run = RunDirectory(Path(task.run_dir))
     state = cell_state(run, config)
     outcome = CellOutcome(task.key, task.seed, status="reused")

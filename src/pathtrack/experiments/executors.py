@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiprocessing import get_context
 from typing import Callable, Iterator, Protocol, Sequence
@@ -114,6 +115,7 @@ class RayExecutor:
         ray = self.ray
         started_here = not ray.is_initialized()
         if started_here:
+            _check_reachable(self.address)
             try:
                 ray.init(address=self.address, log_to_driver=False, include_dashboard=False)
             except (ConnectionError, RuntimeError, ValueError) as err:
@@ -134,6 +136,18 @@ class RayExecutor:
         finally:
             if started_here:
                 ray.shutdown()
+
+
+def _check_reachable(address: str | None, timeout_s: float = 5.0) -> None:
+    """Fail fast on a cluster address nobody answers at (Ray itself retries for minutes)."""
+    if not address or address == "auto" or "://" in address:
+        return
+    host, _, port = address.rpartition(":")
+    try:
+        with socket.create_connection((host or "127.0.0.1", int(port)), timeout=timeout_s):
+            pass
+    except (OSError, ValueError) as err:
+        raise ConfigError(f"cannot connect to the Ray cluster at {address!r}: {err} (is `ray start --head` running there?)") from None
 
 
 def make_executor(kind: str, workers: int | None = None, address: str | None = None) -> Executor:

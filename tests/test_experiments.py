@@ -1,0 +1,126 @@
+"""The paper's grid as data, statistics over seeds, the report's cells, and `reproduce` reusing its store."""
+
+import json
+import math
+
+import pytest
+
+from pathtrack.config import ConfigError
+from pathtrack.experiments import EXPERIMENTS, LocalExecutor, build_tasks, get_budget, plan_cells, reproduce, select
+from pathtrack.experiments.aggregate import Stat
+from pathtrack.experiments.cells import CellTask, cell_state, run_cell
+from pathtrack.reports import paper_values as paper
+from pathtrack.reports.reproduction import _observation_counts, _paper_getter, fmt
+from pathtrack.training.run_dir import RunDirectory
+
+
+def test_registry_names_every_cell_of_the_papers_tables():
+    t1, t2 = EXPERIMENTS["table1"], EXPERIMENTS["table2"]
+    assert len(t1.cells) == len(t2.cells) == 12  # noise x terminal reward x n
+    assert {c.key for c in t1.cells} == set(k for k in paper.MEAN_TRACKING_ERROR if "/position/" in k)
+    assert {c.key for c in t2.cells} == set(k for k in paper.FINAL_DISTANCE if "/velocity/" in k)
+    assert EXPERIMENTS["table3"].payloads_kg == (0.5, 1.0, 2.0, 3.0, 5.0)
+    assert {c.key for c in EXPERIMENTS["table5"].cells} == set(paper.SMOOTHNESS)
+    assert {c.key for c in EXPERIMENTS["table6"].cells} == set(paper.ENERGY)
+
+
+def test_select_refuses_unknown_names_and_lists_the_valid_ones():
+    assert [e.name for e in select(["all"])] == list(EXPERIMENTS)
+    assert [e.name for e in select(["table5", "table1"])] == ["table1", "table5"]  # registry order
+    with pytest.raises(ConfigError, match="unknown experiment.*'tabel1'.*valid: all, table1"):
+        select(["tabel1"])
+
+
+def test_cells_shared_by_experiments_are_planned_once_with_the_union_of_their_needs():
+    plans = {p.cell.key: p for p in plan_cells(select(["table1", "table3", "fig9_10"]), seeds=2)}
+    assert len(plans) == 13  # 12 position cells + the iiwa
+    assert plans["ur5/position/noise1-tr1-n1"].payloads_kg == {0.5, 1.0, 2.0, 3.0, 5.0}
+    assert plans["ur5/position/noise1-tr1-n5"].payloads_kg == set()
+    assert plans["iiwa7/velocity"].seeds == 3  # the figure asks for several seeds
+    assert plans["ur5/position/noise0-tr0-n1"].seeds == 2
+
+
+def test_tasks_carry_the_cells_settings_and_the_budgets_length(tmp_path):
+    tasks = build_tasks(select(["table2"]), 1, get_budget("quick"), tmp_path)
+    by_key = {t.key: t for t in tasks}
+    cfg = by_key["ur5/velocity/noise1-tr0-n10"].config
+    assert cfg["env"]["observation_noise"] is True and cfg["env"]["terminal_reward"] is False
+    assert cfg["env"]["interval"] == 10 and cfg["env"]["control_mode"] == "velocity"
+    assert cfg["train"]["total_steps"] == get_budget("quick").steps_for("ur5_velocity")
+    assert cfg["sac"]["learning_rate"] == 1e-3 and cfg["sac"]["batch_size"] == 128  # the paper's, untouched
+    assert by_key["ur5/velocity/noise1-tr0-n10"].run_dir == str(tmp_path / "ur5/velocity/noise1-tr0-n10/seed0")
+    with pytest.raises(ConfigError, match="unknown budget 'fast'; valid: paper, quick, smoke"):
+        get_budget("fast")
+
+
+def test_stat_over_seeds_matches_the_hand_computed_t_interval():
+    s = Stat.of([1.0, 2.0, 3.0])
+    assert s.mean == 2.0 and s.std == pytest.approx(1.0) and s.n == 3
+    assert s.ci95 == pytest.approx(4.302653 / math.sqrt(3), rel=1e-6)  # t(0.975, df=2) * sd / sqrt(n)
+    one = Stat.of([0.5])
+    assert (one.mean, one.std, one.ci95, one.n) == (0.5, 0.0, None, 1)
+    assert Stat.of([float("nan")]).n == 0
+
+
+def test_report_cells_bold_the_lower_of_ours_and_the_papers():
+    assert fmt(Stat.of([0.02]), 0.03) == "**0.0200** / 0.0300"
+    assert fmt(Stat.of([0.04]), 0.03) == "0.0400 / **0.0300**"
+    assert fmt(Stat.of([0.01, 0.03]), 0.03) == "**0.0200** ± 0.0141 / 0.0300"
+    assert fmt(Stat.of([]), 0.03) == "— / 0.0300"
+    assert fmt(Stat.of([0.02]), None) == "0.0200 / —"
+
+
+def test_observation_checks_on_the_papers_own_tables():
+    # Counted by hand from Tables 1 and 2: the terminal reward lowers the final distance in all 12
+    # pairs; n = 10 tracks worse than n = 1 in all 8 (mode, noise, reward) rows.
+    counts = _observation_counts(_paper_getter)
+    assert counts["tr_final_better"] == (12, 12)
+    assert counts["n10_tracking_worse"] == (8, 8)
+    # Position, no noise, no TR: n=10 ends at 0.0420 vs 0.0401 at n=1 (not closer); velocity, noise, TR: 0.0197 < 0.0275.
+    better, total = counts["n10_final_better"]
+    assert total == 8 and 0 < better < 8
+
+
+def _two_link_smoke(tmp_path, **kwargs):
+    return reproduce(["fig3_4"], budget="smoke", out=tmp_path / "store", executor=LocalExecutor(1), log=lambda m: None,
+                     **kwargs)
+
+
+def test_reproduce_trains_once_and_then_reuses_the_store(tmp_path):
+    first = _two_link_smoke(tmp_path)
+    assert [o.status for o in first.outcomes] == ["trained"] and not first.failures
+    run = RunDirectory(tmp_path / "store/runs/two_link/dqn/seed0")
+    model_mtime = run.model_file.stat().st_mtime_ns
+    report = (tmp_path / "store/report/README.md").read_text()
+    assert "Two-link arm, DQN" in report and "Budget `smoke`" in report
+    assert (tmp_path / "store/report/fig3_two_link_tracks.png").stat().st_size > 1000
+    nominal = json.loads((run.root / "evaluations/nominal.json").read_text())
+    assert set(nominal["metrics"]) == {"policy", "jacobian_ik"}
+    assert len(nominal["tracks"]["policy"]) == nominal["metrics"]["policy"]["steps"]["mean"] + 1
+
+    second = _two_link_smoke(tmp_path)
+    assert [o.status for o in second.outcomes] == ["reused"]
+    assert run.model_file.stat().st_mtime_ns == model_mtime  # not trained again
+    assert second.outcomes[0].nominal == first.outcomes[0].nominal
+
+
+def test_a_store_made_with_another_configuration_is_refused(tmp_path):
+    _two_link_smoke(tmp_path)
+    task = build_tasks(select(["fig3_4"]), 1, get_budget("smoke"), tmp_path / "store/runs")[0]
+    changed = json.loads(json.dumps(task.config))
+    changed["train"]["total_steps"] = 400
+    other = CellTask(task.key, task.seed, task.run_dir, changed)
+    with pytest.raises(ConfigError, match=r"another configuration \(differs in train.total_steps\)"):
+        run_cell(other)
+
+
+def test_a_cell_killed_before_its_first_checkpoint_starts_afresh(tmp_path):
+    task = build_tasks(select(["fig3_4"]), 1, get_budget("smoke"), tmp_path / "runs")[0]
+    run = RunDirectory(tmp_path / "runs/two_link/dqn/seed0")
+    from pathtrack.config import RunConfig
+
+    run.save_config(RunConfig.model_validate(task.config))
+    (run.root / "learning_curve.csv").write_text("steps\n")
+    assert cell_state(run, RunConfig.model_validate(task.config)) == "empty"
+    outcome = run_cell(task)
+    assert outcome.status == "trained" and run.model_file.is_file()
