@@ -299,3 +299,20 @@ def test_backend_validation_errors():
 
     with pytest.raises(ConfigError, match="'sb3', 'fast'"):
         build_algorithm(implicit, make_env(implicit))
+
+
+def test_resuming_with_a_checkpoint_made_for_another_arm_is_a_clear_error(tiny_run, tmp_path, capsys):
+    import shutil
+
+    from pathtrack.config import dump_config
+
+    run_dir, config, _ = tiny_run
+    foreign = tmp_path / "foreign"
+    shutil.copytree(run_dir, foreign)
+    for f in ("model.zip", "best_model.zip"):
+        (foreign / f).unlink(missing_ok=True)
+    iiwa = config.model_copy(update={"env": config.env.model_copy(update={"robot": "iiwa7"})})
+    (foreign / "config.yaml").write_text(dump_config(iiwa))  # as if the run's config and checkpoint came apart
+    assert main(["train", "--resume", str(foreign), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "does not fit this run's environment" in err and "Traceback" not in err
