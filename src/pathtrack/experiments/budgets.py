@@ -8,7 +8,8 @@
 * ``smoke`` — a few hundred steps, for tests of the machinery itself (nothing learns).
 
 A budget changes only training length, evaluation cadence and warm-up; every other
-hyperparameter stays the paper's.
+hyperparameter stays the paper's. SAC cells use the fast SAC backend in every budget (the same
+algorithm as SB3's, see docs/training-backends.md); the DQN cell uses Stable-Baselines3.
 """
 
 from __future__ import annotations
@@ -16,6 +17,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from pathtrack.config import ConfigError
+
+
+#: SAC cells train with the fast backend: SB3's SAC step for step (tests/test_fast_sac.py), ~2.5x faster.
+SAC_FAST = ("train.backend=fast",)
 
 
 @dataclass(frozen=True)
@@ -27,13 +32,16 @@ class Budget:
     checkpoint_every: int | None = None
     default_seeds: int = 1
     eval_episodes: int = 3
-    overrides: tuple[str, ...] = field(default=())
+    overrides: tuple[str, ...] = field(default=())  # for every cell
+    sac_overrides: tuple[str, ...] = SAC_FAST  # for the SAC cells (UR5, iiwa)
 
     def steps_for(self, base_config: str) -> int | None:
         return self.total_steps.get(base_config, self.total_steps.get("*"))
 
     def overrides_for(self, base_config: str) -> list[str]:
         out = list(self.overrides)
+        if base_config != "two_link_dqn":
+            out += self.sac_overrides
         steps = self.steps_for(base_config)
         if steps is not None:
             out.append(f"train.total_steps={steps}")
@@ -57,7 +65,7 @@ BUDGETS: dict[str, Budget] = {
         Budget(
             "quick",
             "short training so that the whole report takes about 30 minutes on 2 cores",
-            {"ur5_position": 8000, "ur5_velocity": 8000, "iiwa7_velocity": 6000, "two_link_dqn": 30000},
+            {"ur5_position": 15000, "ur5_velocity": 15000, "iiwa7_velocity": 12000, "two_link_dqn": 30000},
             eval_every=1000,
             checkpoint_every=2000,
             default_seeds=1,
