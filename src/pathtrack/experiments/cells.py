@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import fcntl
 import json
+import resource
 import shutil
 import time
 from dataclasses import asdict, dataclass, field
@@ -55,6 +56,7 @@ class CellOutcome:
     eval_wall_s: float = 0.0
     evaluations_written: list[str] = field(default_factory=list)
     nominal: dict = field(default_factory=dict)  # policy and Jacobian metric means on the run's own env
+    peak_rss_mb: float = 0.0  # the worker process's peak resident memory so far (sizing a cluster)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -152,6 +154,7 @@ def _run_cell_locked(task: CellTask, config: RunConfig) -> CellOutcome:
     outcome.eval_wall_s = time.perf_counter() - started
     nominal = json.loads(evaluation_file(run.root, NOMINAL).read_text())
     outcome.nominal = {t: {k: v["mean"] for k, v in m.items()} for t, m in nominal["metrics"].items()}
+    outcome.peak_rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # Linux reports KiB
     return outcome
 
 

@@ -50,14 +50,15 @@ class LocalExecutor:
 
     name = "local"
 
-    def __init__(self, workers: int | None = None) -> None:
+    def __init__(self, workers: int | None = None, in_process: bool | None = None) -> None:
         workers = default_workers() if workers is None else workers
         if workers < 1:
             raise ConfigError(f"--workers must be at least 1, got {workers}")
         self.workers = workers
+        self.in_process = workers == 1 if in_process is None else in_process
 
     def run(self, tasks: Sequence[CellTask], fn: Callable[[CellTask], CellOutcome] = run_cell) -> Iterator[Result]:
-        if self.workers == 1:
+        if self.in_process:
             for task in tasks:
                 yield _call(fn, task)
             return

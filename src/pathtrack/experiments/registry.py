@@ -129,9 +129,15 @@ def experiment_names() -> list[str]:
     return list(EXPERIMENTS)
 
 
-def select(names: Iterable[str]) -> list[Experiment]:
-    """The experiments named (``all`` for every one), in registry order; unknown names are refused."""
+def select(names: Iterable[str | Experiment]) -> list[Experiment]:
+    """The experiments named (``all`` for every one), in registry order; unknown names are refused.
+
+    :class:`Experiment` objects pass through as they are (a user's own grid).
+    """
     names = list(names) or ["all"]
+    custom = [n for n in names if isinstance(n, Experiment)]
+    if custom:
+        return custom + select([n for n in names if not isinstance(n, Experiment)]) if len(custom) < len(names) else custom
     if "all" in names:
         return list(EXPERIMENTS.values())
     unknown = [n for n in names if n not in EXPERIMENTS]

@@ -63,9 +63,9 @@ def build_tasks(experiments: list[Experiment], seeds: int, budget: Budget, runs_
 
 
 def reproduce(
-    names: Iterable[str] = ("all",),
+    names: Iterable[str | Experiment] = ("all",),
     seeds: int | None = None,
-    budget: str = "quick",
+    budget: str | Budget = "quick",
     out: str | Path | None = None,
     executor: Executor | None = None,
     write_report: bool = True,
@@ -74,21 +74,21 @@ def reproduce(
 ) -> ReproduceResult:
     """Train and evaluate every cell the named experiments need, then write ``OUT/report/README.md``."""
     experiments = select(names)
-    chosen = get_budget(budget)
+    chosen = budget if isinstance(budget, Budget) else get_budget(budget)
     seeds = chosen.default_seeds if seeds is None else seeds
     if seeds < 1:
         raise ConfigError(f"--seeds must be at least 1, got {seeds}")
-    out = Path(out) if out is not None else Path("results") / budget
+    out = Path(out) if out is not None else Path("results") / chosen.name
     runs_root = out / "runs"
     executor = executor or LocalExecutor()
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
 
     tasks = build_tasks(experiments, seeds, chosen, runs_root)
-    result = ReproduceResult(out, budget, [e.name for e in experiments])
-    write_json(out / "manifest.json", {"experiments": result.experiments, "seeds": seeds, "budget": budget,
+    result = ReproduceResult(out, chosen.name, [e.name for e in experiments])
+    write_json(out / "manifest.json", {"experiments": result.experiments, "seeds": seeds, "budget": chosen.name,
                                        "cells": sorted({t.key for t in tasks}), "tasks": len(tasks)})
     log(f"reproduce: {len(tasks)} cell runs for {', '.join(result.experiments)} "
-        f"(budget {budget}, {seeds} seed(s), executor {executor.name}) into {out}")
+        f"(budget {chosen.name}, {seeds} seed(s), executor {executor.name}) into {out}")
     started = time.perf_counter()
     try:
         for i, (task, outcome, error) in enumerate(executor.run(tasks, task_fn), start=1):
