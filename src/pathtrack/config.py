@@ -68,6 +68,12 @@ class EnvConfig(_Strict):
         description="Velocity mode: start each step's position set-point at the measured angles (a velocity-controlled "
         "motor) or keep integrating the reference across steps.",
     )
+    controller: Literal["mujoco", "python"] = Field(
+        default="python",
+        description="Where the low-level PID runs: the reference Python loop over physics steps (pathtrack.control.pid) "
+        "or inside MuJoCo (mujoco.pid actuator plugin, a control step is one C call, 2.5-4x faster; same torques "
+        "until a torque saturates, clamp-only anti-windup beyond); see docs/paper-notes.md.",
+    )
     physics_dt: float = Field(default=0.002, gt=0, le=0.01, description="PID / MuJoCo step, s.")
     control_dt: float | None = Field(
         default=None, gt=0, le=1.0, description="Policy step, s. None: 0.05 (UR5, iiwa) or 0.02 (two-link)."

@@ -63,13 +63,16 @@ class IncrementalReference:
 
     def apply(self, action: np.ndarray, q_measured: np.ndarray | None = None) -> None:
         """Apply one control step's normalised increment (clipped to [-1, 1])."""
-        increment = self.max_increment * np.clip(action, -1.0, 1.0)
+        # np.minimum/np.maximum rather than np.clip: the same values at a fraction of the call cost.
+        increment = self.max_increment * np.minimum(np.maximum(action, -1.0), 1.0)
         if self.mode is ControlMode.POSITION:
-            np.clip(self.q_ref + increment, self.lower, self.upper, out=self.q_ref)
+            increment += self.q_ref
+            np.minimum(np.maximum(increment, self.lower, out=increment), self.upper, out=self.q_ref)
         else:
-            np.clip(self.dq_ref + increment, -self.velocity_limit, self.velocity_limit, out=self.dq_ref)
+            increment += self.dq_ref
+            np.minimum(np.maximum(increment, -self.velocity_limit, out=increment), self.velocity_limit, out=self.dq_ref)
             if self.anchor_to_measured and q_measured is not None:
-                np.clip(q_measured, self.lower, self.upper, out=self.q_ref)
+                np.minimum(np.maximum(q_measured, self.lower, out=self.q_ref), self.upper, out=self.q_ref)
 
     def advance(self, dt: float) -> None:
         """Advance by one physics step: in velocity mode the position reference integrates."""

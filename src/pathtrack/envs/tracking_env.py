@@ -5,7 +5,8 @@ path, the low-level controller (PID under an incremental joint reference) and a 
 
 Each control step the policy's action moves the joint reference; the PID turns the reference
 into torques at the physics rate for ``substeps`` MuJoCo steps; then the end point is compared
-with the path.
+with the path. The PID runs as the reference Python loop (``controller='python'``, default) or inside MuJoCo
+(``controller='mujoco'``, one C call per control step, :mod:`pathtrack.control.mujoco_pid`).
 
 ======================  =====================================================================
 Observation             UR5 / iiwa (15-D / 17-D): ``[q, dq, p* - p]``; two-link (8-D):
@@ -34,6 +35,7 @@ Info                    ``tracking_error`` (distance to the point due now), ``ee
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -43,10 +45,10 @@ from gymnasium import spaces
 
 from pathtrack.config import ConfigError, EnvConfig, validate
 from pathtrack.control import IncrementalReference, PIDController
+from pathtrack.control.mujoco_pid import MujocoPID
 from pathtrack.envs import observations
 from pathtrack.envs.path_setup import resolve_path
 from pathtrack.envs.rewards import REWARDS, lookahead_step
-from pathtrack.metrics import mechanical_energy
 from pathtrack.robots import Kinematics, build_model, get_robot, set_payload
 
 
@@ -81,7 +83,14 @@ class PathTrackingEnv(gym.Env):
 
         self.robot = get_robot(cfg.robot)
         self.path = resolve_path(cfg)
-        self.model = build_model(self.robot, obstacles=self.path.obstacles, payload_kg=cfg.resolved_payload_kg)
+        in_mujoco = cfg.controller == "mujoco"
+        self.model = build_model(
+            self.robot,
+            obstacles=self.path.obstacles,
+            payload_kg=cfg.resolved_payload_kg,
+            pid_mode=cfg.control_mode.value if in_mujoco else None,
+            physics_dt=cfg.physics_dt,
+        )
         self.model.opt.timestep = cfg.physics_dt
         self.data = mujoco.MjData(self.model)
         self.kinematics = Kinematics(self.model, self.robot)
@@ -101,7 +110,8 @@ class PathTrackingEnv(gym.Env):
         self.goal_anytime = cfg.goal_check == "anytime"
         self._reward_fn = REWARDS[cfg.resolved_reward]
 
-        self.pid = PIDController(self.robot.pid, self.robot.torque_limit, self.physics_dt)
+        # Exactly one of the two runs the PID: the reference Python loop (default) or inside MuJoCo.
+        self.pid = None if in_mujoco else PIDController(self.robot.pid, self.robot.torque_limit, self.physics_dt)
         self.reference = IncrementalReference(
             cfg.control_mode,
             cfg.resolved_max_increment,
@@ -130,6 +140,7 @@ class PathTrackingEnv(gym.Env):
 
         self._torques = np.zeros((self.substeps, dof))
         self._velocities = np.zeros((self.substeps, dof))
+        self._mujoco_pid = MujocoPID(self.model, self.data, self.robot, cfg.control_mode, self.substeps) if in_mujoco else None
         self._obstacle_geoms = {self.model.geom(o.name).id for o in self.path.obstacles}
         self._renderer: mujoco.Renderer | None = None
         self.step_count = 0
@@ -174,7 +185,8 @@ class PathTrackingEnv(gym.Env):
         self.data.qpos[self._qpos_adr] = q0
         mujoco.mj_forward(self.model, self.data)
         self.reference.reset(q0)
-        self.pid.reset(q0)
+        if self.pid is not None:
+            self.pid.reset(q0)
         self.step_count = 0
         self.energy = 0.0
         self.energy_abs = 0.0
@@ -183,28 +195,21 @@ class PathTrackingEnv(gym.Env):
     def step(self, action):
         increment = self._normalised_action(action)
         self.reference.apply(increment, self.data.qpos[self._qpos_adr])
-        contacts = 0
-        diverged = False
-        model, data, pid, ref = self.model, self.data, self.pid, self.reference
-        qadr, dadr, act = self._qpos_adr, self._dof_adr, self._act_ids
-        q_ref, dq_ref, dt = ref.q_ref, ref.dq_ref, self.physics_dt
-        for k in range(self.substeps):
-            ref.advance(dt)
-            tau = pid.compute(q_ref, dq_ref, data.qpos[qadr], data.qvel[dadr])
-            data.ctrl[act] = tau
-            mujoco.mj_step(model, data)
-            self._torques[k] = tau
-            self._velocities[k] = data.qvel[dadr]
-            if data.ncon:
-                contacts = max(contacts, self._count_obstacle_contacts())
-        # MuJoCo resets the state itself when it meets a non-finite or huge qpos/qvel/qacc and
-        # counts a warning: either way this episode's physics is gone.
-        warnings = data.warning.number
-        if (
-            warnings[_BAD_QPOS] or warnings[_BAD_QVEL] or warnings[_BAD_QACC]
-            or not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel)))
-        ):
-            diverged = True
+        model, data = self.model, self.data
+        if self._mujoco_pid is not None:
+            contacts = self._mujoco_pid.step(self.reference)
+            self._torques, self._velocities = self._mujoco_pid.torques, self._mujoco_pid.velocities
+            # The rollout clears the warning counters at its start and stops stepping at the first
+            # warning of any kind, so any warning means the step's physics did not complete.
+            warned = bool(data.warning.number.any())
+        else:
+            contacts = self._python_pid_substeps()
+            # MuJoCo resets the state itself when it meets a non-finite or huge qpos/qvel/qacc and
+            # counts a warning: either way this episode's physics is gone.
+            warnings = data.warning.number
+            warned = bool(warnings[_BAD_QPOS] or warnings[_BAD_QVEL] or warnings[_BAD_QACC])
+        # A NaN or infinity anywhere propagates into the sums.
+        diverged = warned or not math.isfinite(float(data.qpos.sum()) + float(data.qvel.sum()))
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         self.step_count += 1
@@ -219,9 +224,10 @@ class PathTrackingEnv(gym.Env):
                 self._info(self.end_point(), contacts=contacts, diverged=True, success=False),
             )
 
-        net, absolute = mechanical_energy(self._torques, self._velocities, self.physics_dt)
-        self.energy += net
-        self.energy_abs += absolute
+        # mechanical_energy's sums (Eq. 16-18) over this step's substeps, without its input checks.
+        power = self._torques * self._velocities
+        self.energy += float(power.sum()) * self.physics_dt
+        self.energy_abs += float(np.abs(power, out=power).sum()) * self.physics_dt
 
         position = self.end_point()
         judged = self.judged_target()
@@ -249,6 +255,23 @@ class PathTrackingEnv(gym.Env):
             self._renderer = None
 
     # --- internals ----------------------------------------------------------------------------
+    def _python_pid_substeps(self) -> int:
+        """The reference controller: reference advance, PID and mj_step per physics step, in Python."""
+        contacts = 0
+        model, data, pid, ref = self.model, self.data, self.pid, self.reference
+        qadr, dadr, act = self._qpos_adr, self._dof_adr, self._act_ids
+        q_ref, dq_ref, dt = ref.q_ref, ref.dq_ref, self.physics_dt
+        for k in range(self.substeps):
+            ref.advance(dt)
+            tau = pid.compute(q_ref, dq_ref, data.qpos[qadr], data.qvel[dadr])
+            data.ctrl[act] = tau
+            mujoco.mj_step(model, data)
+            self._torques[k] = tau
+            self._velocities[k] = data.qvel[dadr]
+            if data.ncon:
+                contacts = max(contacts, self._count_obstacle_contacts())
+        return contacts
+
     def _normalised_action(self, action) -> np.ndarray:
         if self.discrete_table is not None:
             try:

@@ -25,16 +25,33 @@ PAYLOAD_RADIUS = 0.04
 OBSTACLE_RGBA = (0.85, 0.2, 0.2, 0.6)
 
 
-def build_model(spec: RobotSpec, obstacles: Iterable[Obstacle] = (), payload_kg: float = 0.0) -> mujoco.MjModel:
+def build_model(
+    spec: RobotSpec,
+    obstacles: Iterable[Obstacle] = (),
+    payload_kg: float = 0.0,
+    pid_mode: str | None = None,
+    physics_dt: float | None = None,
+) -> mujoco.MjModel:
     """Compile ``spec``'s robot file with ``obstacles`` as static world geoms and the payload set to ``payload_kg``.
 
     Each obstacle's geom is named after it; repeated names get a suffix (``obstacle``, ``obstacle_1``, ...).
+    By default the joints keep the file's torque motors (the Python PID drives them). With
+    ``pid_mode`` ('position' or 'velocity') the PID runs inside MuJoCo instead
+    (:func:`pathtrack.control.mujoco_pid.add_pid_actuators`, at ``physics_dt``, default the file's
+    timestep), and each obstacle gets a contact-counting sensor.
     """
     mjspec = load_mjspec(spec.mjcf)
     if spec.ee_body is not None:
         _add_ee_site(mjspec, spec)
+    if pid_mode is not None:
+        # Imported here: pathtrack.control imports the robot spec types from this package.
+        from pathtrack.control.mujoco_pid import add_contact_sensor, add_pid_actuators
+
+        add_pid_actuators(mjspec, spec, pid_mode, physics_dt or mjspec.option.timestep)
     for name, obstacle in _named(obstacles):
         _add_obstacle(mjspec, name, obstacle)
+        if pid_mode is not None:
+            add_contact_sensor(mjspec, name)
     model = compile_mjspec(mjspec, spec.mjcf)
     check_model_matches_spec(model, spec)
     if spec.payload_body is not None:

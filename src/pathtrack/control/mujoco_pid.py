@@ -1,0 +1,206 @@
+"""The PID of :mod:`pathtrack.control.pid`, run inside MuJoCo: a control step is one C call.
+
+Each joint's motor becomes a ``mujoco.pid`` actuator plugin (first-party, shipped with the
+MuJoCo wheel) with the arm's gains, its torque limit as ``forcerange`` and the integral clamp
+``imax`` = torque limit (``|Ki * integral| <= limit``, as in the Python controller).
+
+* position mode: ``ctrl`` is the set-point ``q_ref``; the plugin's velocity set-point is 0.
+* velocity mode: ``ctrl`` is ``dq_ref`` and ``dyntype="integrator"`` integrates it into the
+  set-point, an activation clamped to the joint range (``actrange``); the plugin takes the
+  integrator's rate, ``dq_ref``, as the velocity set-point (feed-forward).
+
+Two choices make the force the Python loop's at every physics step (it advances the reference,
+then computes ``Kp e + Ki I + Kd de`` with the integral *before* adding this step's error):
+
+* the set-point activation is written one physics step ahead (``q_ref + dq_ref dt``) with
+  ``actearly`` off, so the P and the I terms both see the advanced reference. With ``actearly``
+  on, the plugin's P term sees it but its integral accumulates the old one, which biases the
+  integral by ``dq_ref dt`` per step (0.1 rad drift in 30 UR5 steps under random actions);
+* the plugin adds this step's error to the integral before using it, so it gets
+  ``Kp - Ki dt``: ``(Kp - Ki dt) e + Ki (I + e dt) = Kp e + Ki I``.
+
+What stays different is documented in docs/paper-notes.md ("Controller in MuJoCo"): no
+conditional integration (the clamp is the only anti-windup), and the velocity feed-forward
+keeps pushing during the rest of a physics step after the set-point reaches a joint limit.
+
+:class:`MujocoPID` runs one control step with ``mujoco.rollout`` so that the per-substep
+torques (``actuatorfrc`` sensors), joint velocities (the state after each substep) and
+obstacle contacts (``contact`` sensors) needed for the energy and contact metrics come back
+without a Python loop.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from mujoco import _rollout
+
+from pathtrack.control.references import ControlMode, IncrementalReference
+from pathtrack.robots.spec import RobotSpec
+
+PLUGIN = "mujoco.pid"
+TORQUE_SENSOR_PREFIX = "pid_torque_"
+CONTACT_SENSOR_PREFIX = "contacts_"
+
+_FULL = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+_CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
+
+
+def add_pid_actuators(mjspec: mujoco.MjSpec, robot: RobotSpec, mode: ControlMode | str, physics_dt: float) -> None:
+    """Make the actuator on each of ``robot``'s joints (named after the joint) a ``mujoco.pid`` plugin actuator.
+
+    ``physics_dt`` must be the step the model will run at: the proportional gain is corrected by it.
+    Adds an ``actuatorfrc`` sensor per joint (``pid_torque_<joint>``) for the energy metrics.
+    """
+    velocity = ControlMode(mode) is ControlMode.VELOCITY
+    mjspec.activate_plugin(PLUGIN)
+    mjspec.option.timestep = physics_dt
+    for i, joint in enumerate(robot.joints):
+        kp, ki, kd = robot.pid.kp[i], robot.pid.ki[i], robot.pid.kd[i]
+        kp_plugin = kp - ki * physics_dt
+        if kp_plugin < 0:
+            raise ValueError(
+                f"joint {joint.name!r}: ki * physics_dt ({ki * physics_dt:g}) exceeds kp ({kp:g}); "
+                "the in-MuJoCo PID cannot reproduce these gains, use controller='python'"
+            )
+        config = {"kp": repr(kp_plugin), "kd": repr(kd)}
+        if ki > 0:
+            config |= {"ki": repr(ki), "imax": repr(joint.torque_limit)}
+        plugin = mjspec.add_plugin(name=f"pid_{joint.name}", plugin_name=PLUGIN, active=True)
+        plugin.config = config
+
+        actuator = mjspec.actuator(joint.name) or mjspec.add_actuator(name=joint.name)
+        actuator.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        actuator.target = joint.name
+        actuator.gear = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        actuator.plugin = plugin
+        actuator.plugin.name = plugin.name
+        actuator.plugin.active = True
+        actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.forcerange = [-joint.torque_limit, joint.torque_limit]
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.actearly = 0
+        integral_states = 1 if ki > 0 else 0
+        if velocity:
+            actuator.ctrlrange = [-joint.velocity_limit, joint.velocity_limit]
+            actuator.dyntype = mujoco.mjtDyn.mjDYN_INTEGRATOR
+            actuator.actdim = integral_states + 1
+            actuator.actlimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            actuator.actrange = [joint.lower, joint.upper]
+        else:
+            actuator.ctrlrange = [joint.lower, joint.upper]
+            actuator.dyntype = mujoco.mjtDyn.mjDYN_NONE
+            actuator.actdim = integral_states
+        mjspec.add_sensor(
+            name=TORQUE_SENSOR_PREFIX + joint.name,
+            type=mujoco.mjtSensor.mjSENS_ACTUATORFRC,
+            objtype=mujoco.mjtObj.mjOBJ_ACTUATOR,
+            objname=joint.name,
+        )
+
+
+def add_contact_sensor(mjspec: mujoco.MjSpec, geom_name: str) -> None:
+    """Count the contacts touching geom ``geom_name`` at every physics step (sensor ``contacts_<geom>``)."""
+    mjspec.add_sensor(
+        name=CONTACT_SENSOR_PREFIX + geom_name,
+        type=mujoco.mjtSensor.mjSENS_CONTACT,
+        objtype=mujoco.mjtObj.mjOBJ_GEOM,
+        objname=geom_name,
+        # intprm[0] = data fields (bit 0: "found", the number of matching contacts), [1] = reduce, [2] = num
+        intprm=[1, 0, 1],
+    )
+
+
+def _as_index(indices) -> slice | np.ndarray:
+    """A slice (views, no copies per step) when the indices are consecutive, else the index array."""
+    idx = np.asarray(indices, dtype=int)
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return idx
+
+
+class MujocoPID:
+    """Run one control step of the in-model PID (built by :func:`add_pid_actuators`) in one ``mujoco.rollout`` call.
+
+    After :meth:`step`, ``torques`` and ``velocities`` hold one row per physics substep (the
+    torque applied during it and the joint velocities after it, as the Python loop samples them).
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, robot: RobotSpec, mode: ControlMode | str, substeps: int):
+        self.model, self.data = model, data
+        self.velocity = ControlMode(mode) is ControlMode.VELOCITY
+        self.substeps = int(substeps)
+        self.lower, self.upper = robot.lower, robot.upper
+        acts = np.array([model.actuator(j).id for j in robot.joint_names])
+        if model.nu != len(acts) or np.any(model.actuator_plugin[acts] < 0):
+            raise ValueError("the model needs exactly one mujoco.pid actuator per joint (see add_pid_actuators)")
+        self._ctrl = _as_index(acts)
+        # The integrator's state is the actuator's last activation, after the plugin's integral.
+        setpoint = model.actuator_actadr[acts] + model.actuator_actnum[acts] - 1
+        self._setpoint = _as_index(setpoint)
+        torque_adr = [model.sensor_adr[model.sensor(TORQUE_SENSOR_PREFIX + j).id] for j in robot.joint_names]
+        contact_adr = [model.sensor_adr[s] for s in range(model.nsensor) if model.sensor(s).name.startswith(CONTACT_SENSOR_PREFIX)]
+        nstate = mujoco.mj_stateSize(model, _FULL)
+        qvel_offset = mujoco.mj_stateSize(model, int(mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS))
+        act_offset = qvel_offset + model.nv
+        dof_adr = [model.jnt_dofadr[model.joint(j).id] for j in robot.joint_names]
+
+        n = self.substeps
+        self._rollout = _rollout.Rollout(nthread=0)
+        self._models, self._datas = [model], [data]
+        self._state0 = np.zeros((1, nstate))
+        self._warmstart = np.zeros((1, model.nv))
+        self._control = np.zeros((1, n, model.nu))
+        self._states = np.zeros((1, n, nstate))
+        self._sensors = np.zeros((1, n, model.nsensordata))
+        self._torque_idx = _as_index(torque_adr)
+        self._qvel_idx = _as_index(np.add(dof_adr, qvel_offset))
+        self._contact_idx = _as_index(contact_adr) if contact_adr else None
+        self._setpoint_idx = _as_index(np.add(setpoint, act_offset))
+        self._ahead = np.zeros(len(acts))
+        self.torques = self._sensors[0][:, self._torque_idx]
+        self.velocities = self._states[0][:, self._qvel_idx]
+
+    def step(self, reference: IncrementalReference) -> int:
+        """Track ``reference`` for ``substeps`` physics steps; return the most obstacle contacts seen at one of them.
+
+        In velocity mode ``reference.q_ref`` / ``dq_ref`` are updated to where the Python
+        reference would be after the step (the set-point integrated, ``dq_ref`` zeroed where the
+        set-point ran into a joint limit).
+        """
+        model, data = self.model, self.data
+        if self.velocity:
+            self._stop_at_limits(reference, reference.q_ref)
+            # One physics step ahead: see the module docstring.
+            ahead = self._ahead
+            np.multiply(reference.dq_ref, model.opt.timestep, out=ahead)
+            ahead += reference.q_ref
+            np.minimum(np.maximum(ahead, self.lower, out=ahead), self.upper, out=ahead)
+            data.act[self._setpoint] = ahead
+            self._control[0, :, self._ctrl] = reference.dq_ref
+        else:
+            self._control[0, :, self._ctrl] = reference.q_ref
+        mujoco.mj_getState(model, data, self._state0[0], _FULL)
+        self._warmstart[0] = data.qacc_warmstart
+        self._rollout.rollout(
+            self._models, self._datas, self.substeps, _CTRL, self._state0, self._warmstart,
+            self._control, self._states, self._sensors, None,
+        )
+        states, sensors = self._states[0], self._sensors[0]
+        # Views for consecutive indices (the usual case), so these cost no copies.
+        self.torques = sensors[:, self._torque_idx]
+        self.velocities = states[:, self._qvel_idx]
+        if self.velocity:
+            # The set-point used at the last substep: the activation one substep before the end.
+            reference.q_ref[:] = states[-2, self._setpoint_idx] if self.substeps > 1 else ahead
+            self._stop_at_limits(reference, reference.q_ref)
+        if self._contact_idx is None:
+            return 0
+        return int(sensors[:, self._contact_idx].sum(axis=1).max())
+
+    def _stop_at_limits(self, reference: IncrementalReference, q_ref: np.ndarray) -> None:
+        # As IncrementalReference.advance: a velocity reference pushing a set-point past its limit
+        # is zeroed. The cheap test first: set-points rarely sit at a limit.
+        if not ((self.lower < q_ref) & (q_ref < self.upper)).all():
+            dq = reference.dq_ref
+            dq[(q_ref <= self.lower) & (dq < 0) | (q_ref >= self.upper) & (dq > 0)] = 0.0
