@@ -236,3 +236,15 @@ def test_physics_blow_up_truncates_with_diverged_and_finite_outputs(tmp_path, mo
     assert reward <= -(env.max_episode_steps - 1) * 1.0
     obs, info = env.reset(seed=0)
     assert np.all(np.isfinite(obs)) and not info["diverged"]
+
+
+def test_proximity_terminal_bonus_pays_for_precision_inside_the_tolerance():
+    from pathtrack.config import EnvConfig
+    from pathtrack.envs.rewards import terminal_bonus
+
+    constant = EnvConfig(terminal_reward=True)
+    proximity = EnvConfig(terminal_reward=True, terminal_bonus_shape="proximity")
+    assert terminal_bonus(constant, 0.049) == terminal_bonus(constant, 0.001) == 5.0
+    assert terminal_bonus(proximity, 0.0) == 5.0
+    assert terminal_bonus(proximity, 0.01) == pytest.approx(4.0)  # 5 * (1 - 0.01 / 0.05)
+    assert terminal_bonus(proximity, 0.05) == 0.0

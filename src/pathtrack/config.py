@@ -83,6 +83,10 @@ class EnvConfig(_Strict):
     noise_scale: float = Field(default=0.005, ge=0)
     terminal_reward: bool = Field(default=False, description="Add terminal_bonus when the end point reaches the goal.")
     terminal_bonus: float = Field(default=5.0)
+    terminal_bonus_shape: Literal["constant", "proximity"] = Field(
+        default="constant",
+        description="constant: terminal_bonus inside goal_tolerance; proximity: terminal_bonus * (1 - d / goal_tolerance).",
+    )
     goal_tolerance: float = Field(default=0.05, gt=0, description="m; reaching the goal this close ends the episode.")
     terminate_at_goal: bool = Field(default=True, description="End the episode when the goal is reached.")
     goal_check: Literal["path_end", "anytime"] = Field(

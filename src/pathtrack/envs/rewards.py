@@ -31,3 +31,15 @@ def exp_negative_distance(target: np.ndarray, position: np.ndarray) -> float:
 
 
 REWARDS = {"negative_distance": negative_distance, "exp_negative_distance": exp_negative_distance}
+
+
+def terminal_bonus(config, goal_distance: float) -> float:
+    """The bonus for reaching the goal (paper: "a larger reward"; its size and shape are not given).
+
+    ``constant``: ``terminal_bonus`` anywhere inside ``goal_tolerance``. ``proximity``:
+    ``terminal_bonus * (1 - d / goal_tolerance)``, which keeps paying for precision inside the
+    tolerance (a constant bonus gives no reason to end at 0.01 m rather than 0.049 m).
+    """
+    if config.terminal_bonus_shape == "constant":
+        return config.terminal_bonus
+    return config.terminal_bonus * max(0.0, 1.0 - goal_distance / config.goal_tolerance)

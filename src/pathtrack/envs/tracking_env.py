@@ -19,7 +19,8 @@ Action                  Continuous: ``[-1, 1]^dof``, scaled by ``max_increment``
                         holds): ``Discrete(2^dof)`` or ``Discrete(3^dof)``.
 Reward                  ``-||P*[tau(t, n)] - p_t||`` (Eq. 15), or ``exp(-||P*[t] - p_t||)`` for
                         the two-link arm; ``+terminal_bonus`` on reaching the goal if
-                        ``terminal_reward``.
+                        ``terminal_reward`` (``terminal_bonus_shape='proximity'``: scaled
+                        by ``1 - d / goal_tolerance``, so closer earns more).
 Termination             End point within ``goal_tolerance`` (0.05 m) of the path's last point,
                         once that point is due (``goal_check='path_end'``) or at any step
                         (``'anytime'``).
@@ -48,7 +49,7 @@ from pathtrack.control import IncrementalReference, PIDController
 from pathtrack.control.mujoco_pid import MujocoPID
 from pathtrack.envs import observations
 from pathtrack.envs.path_setup import resolve_path
-from pathtrack.envs.rewards import REWARDS, lookahead_step
+from pathtrack.envs.rewards import REWARDS, lookahead_step, terminal_bonus
 from pathtrack.robots import Kinematics, build_model, get_robot, set_payload
 
 
@@ -233,10 +234,11 @@ class PathTrackingEnv(gym.Env):
         judged = self.judged_target()
         reward = self._reward_fn(judged, position)
         goal_open = self.goal_anytime or self.step_count >= self.path.duration_steps
-        success = goal_open and bool(np.linalg.norm(position - self.path.goal) < self.config.goal_tolerance)
+        goal_distance = float(np.linalg.norm(position - self.path.goal))
+        success = goal_open and goal_distance < self.config.goal_tolerance
         terminated = success and self.terminate_at_goal
         if success and self.config.terminal_reward:
-            reward += self.config.terminal_bonus
+            reward += terminal_bonus(self.config, goal_distance)
         truncated = self.step_count >= self.max_episode_steps and not terminated
         info = self._info(position, contacts, False, success, judged=judged)
         return self._observation(), float(reward), terminated, truncated, info
