@@ -19,14 +19,11 @@ demo: $(BIN)/.installed
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest -q
 
-# The quick measurements (a few minutes); benchmarks/learned_trackers.py trains for an hour and runs by hand, and so
-# does the full benchmarks/time_to_accuracy.py (its reduced run here checks that it works).
+# Accuracy checks, then every performance benchmark (JSON + tables into benchmarks/results/, a
+# reduced time-to-accuracy run; `python benchmarks/run_all.py --long` for the full one).
+# benchmarks/learned_trackers.py trains for an hour and runs by hand.
 bench: $(BIN)/.installed
 	$(BIN)/python benchmarks/fk_accuracy.py
 	$(BIN)/python benchmarks/pid_settling.py
 	$(BIN)/python benchmarks/baseline_metrics.py
-	$(BIN)/python benchmarks/env_throughput.py
-	$(BIN)/python benchmarks/training_throughput.py
-	$(BIN)/python benchmarks/action_latency.py
-	$(BIN)/python benchmarks/train_memory.py
-	$(BIN)/python benchmarks/time_to_accuracy.py --seeds 0 --max-steps 6000 --eval-every 1000
+	$(BIN)/python benchmarks/run_all.py
