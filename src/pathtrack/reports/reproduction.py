@@ -98,7 +98,23 @@ def table_1_2(view: StoreView, mode: str) -> str:
                      for z in (0, 1) for n in INTERVALS]
             rows.append([label if tr == 0 else "", "terminal reward" if tr else "w/o terminal reward", *cells])
     jac = _jacobian_line(view, [ur5_key(mode, z, tr, n) for z in (0, 1) for tr in (0, 1) for n in INTERVALS])
-    return _table(header, rows) + ("\n\n" + jac if jac else "")
+    same = _bonus_never_earned(view, mode)
+    return _table(header, rows) + ("\n\n" + jac if jac else "") + ("\n\n" + same if same else "")
+
+
+def _bonus_never_earned(view: StoreView, mode: str) -> str:
+    """Cells whose runs with and without terminal reward are identical: the bonus never fired in training."""
+    same = []
+    for z in (0, 1):
+        for n in INTERVALS:
+            a, b = view.records(ur5_key(mode, z, 0, n)), view.records(ur5_key(mode, z, 1, n))
+            if a and len(a) == len(b) and all(x["metrics"]["policy"] == y["metrics"]["policy"] for x, y in zip(a, b)):
+                same.append(f"{'noise' if z else 'no noise'}, n={n}")
+    if not same:
+        return ""
+    return ("Identical with and without terminal reward (" + "; ".join(same) + "): those policies never came within "
+            "the goal tolerance at the path's end during training, so the bonus never fired and the same seed gave "
+            "the same run.")
 
 
 def _jacobian_line(view: StoreView, keys: Iterable[str]) -> str:
@@ -146,11 +162,11 @@ def _desired_smoothness(view: StoreView, key: str) -> float | None:
 
 
 def table_6(view: StoreView) -> str:
-    header = ["Energy (J, sum of |τ·dq|·dt) — ours / paper (unit unstated)", ""] + [f"{kg:g} kg" for kg in PAYLOADS_KG]
+    header = ["Energy (J, Σ abs(τ·dq)·dt) — ours / paper (unit unstated)", ""] + [f"{kg:g} kg" for kg in PAYLOADS_KG]
     rows = []
-    jac_key = ur5_key("velocity", 0, 0, 1)
-    jacobian = [view.stat(jac_key, "energy_abs", "jacobian_ik", variant_name(kg)) for kg in PAYLOADS_KG]
     for mode in MODES:
+        jac_key = ur5_key(mode, 0, 0, 1)
+        jacobian = [view.stat(jac_key, "energy_abs", "jacobian_ik", variant_name(kg)) for kg in PAYLOADS_KG]
         for tr in (0, 1):
             key = ur5_key(mode, 0, tr, 1)
             cells = []
@@ -168,9 +184,9 @@ def table_6(view: StoreView) -> str:
         rows.append(["Jacobian IK" if mode == "position" else "", f"{mode} mode",
                      *[fmt(s, r, digits=2, mark_better=False) for s, r in zip(stats, refs)]])
     return _table(header, rows) + (
-        "\n\n✓: our learned tracker spends less energy than our Jacobian baseline (velocity mode) at that payload — "
-        "the paper's claim. The paper's single Jacobian row is set beside our velocity-mode baseline. "
-        "Energies are not compared across the two columns' units.")
+        "\n\n✓: our learned tracker spends less energy than our Jacobian baseline in the same command mode (same "
+        "path, same PID layer) at that payload — the paper's claim. The paper's single Jacobian row is set beside our "
+        "velocity-mode baseline. Energies are not compared across the two columns' units.")
 
 
 # --- the paper's observations, checked on our numbers and on the paper's own tables ----------------
@@ -308,9 +324,10 @@ def _payload_verdict(view: StoreView) -> str:
 
 
 def _energy_count(view: StoreView) -> tuple[int, int]:
-    jac_key = ur5_key("velocity", 0, 0, 1)
+    """Learned against Jacobian IK in the same command mode (same path and PID layer)."""
     pairs = []
     for m in MODES:
+        jac_key = ur5_key(m, 0, 0, 1)
         for tr in (0, 1):
             for kg in PAYLOADS_KG:
                 pairs.append((view.mean(ur5_key(m, 0, tr, 1), "energy_abs", variant=variant_name(kg)),
