@@ -37,6 +37,7 @@ def run(backend: str, seed: int, max_steps: int, eval_every: int, target: float,
     config = load_run_config(
         "ur5_velocity",
         [
+            "env.terminal_reward=true",  # Table 2's cell of the 0.0283 m target: n = 1, terminal reward
             f"train.backend={backend}",
             f"train.seed={seed}",
             f"train.total_steps={max_steps}",
