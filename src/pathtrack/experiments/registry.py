@@ -132,18 +132,19 @@ def experiment_names() -> list[str]:
 def select(names: Iterable[str | Experiment]) -> list[Experiment]:
     """The experiments named (``all`` for every one), in registry order; unknown names are refused.
 
-    :class:`Experiment` objects pass through as they are (a user's own grid).
+    :class:`Experiment` objects pass through as they are (a user's own grid), ahead of the named ones.
     """
     names = list(names) or ["all"]
     custom = [n for n in names if isinstance(n, Experiment)]
-    if custom:
-        return custom + select([n for n in names if not isinstance(n, Experiment)]) if len(custom) < len(names) else custom
-    if "all" in names:
-        return list(EXPERIMENTS.values())
-    unknown = [n for n in names if n not in EXPERIMENTS]
+    named = [n for n in names if not isinstance(n, Experiment)]
+    if not named:
+        return custom
+    if "all" in named:
+        return custom + list(EXPERIMENTS.values())
+    unknown = [n for n in named if n not in EXPERIMENTS]
     if unknown:
         raise ConfigError(f"unknown experiment(s) {', '.join(map(repr, unknown))}; valid: all, {', '.join(EXPERIMENTS)}")
-    return [EXPERIMENTS[n] for n in EXPERIMENTS if n in names]
+    return custom + [EXPERIMENTS[n] for n in EXPERIMENTS if n in named]
 
 
 @dataclass
