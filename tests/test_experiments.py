@@ -29,6 +29,11 @@ def test_select_refuses_unknown_names_and_lists_the_valid_ones():
     assert [e.name for e in select(["table5", "table1"])] == ["table1", "table5"]  # registry order
     with pytest.raises(ConfigError, match="unknown experiment.*'tabel1'.*valid: all, table1"):
         select(["tabel1"])
+    from pathtrack.experiments import Experiment
+
+    mine = Experiment("mine", "a user's grid", EXPERIMENTS["table2"].cells[:2])
+    assert [e.name for e in select([mine])] == ["mine"]
+    assert [e.name for e in select([mine, "table5"])] == ["mine", "table5"]
 
 
 def test_cells_shared_by_experiments_are_planned_once_with_the_union_of_their_needs():
