@@ -129,3 +129,22 @@ def test_a_cell_killed_before_its_first_checkpoint_starts_afresh(tmp_path):
     assert cell_state(run, RunConfig.model_validate(task.config)) == "empty"
     outcome = run_cell(task)
     assert outcome.status == "trained" and run.model_file.is_file()
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["reproduce", "tabel1"], "unknown experiment(s) 'tabel1'; valid: all, table1"),
+        (["reproduce", "table1", "--seeds", "0"], "--seeds must be at least 1"),
+        (["reproduce", "table1", "--budget", "fast"], "unknown budget 'fast'; valid: paper, quick, smoke"),
+        (["reproduce", "table1", "--executor", "slurm"], "unknown executor 'slurm'; valid: local, ray"),
+        (["reproduce", "table1", "--workers", "0"], "--workers must be at least 1"),
+        (["reproduce", "table1", "--address", "127.0.0.1:1"], "--address is for --executor ray"),
+    ],
+)
+def test_reproduce_refuses_bad_input_with_exit_status_2(tmp_path, capsys, argv, needle):
+    from pathtrack.cli import main
+
+    assert main([*argv, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
