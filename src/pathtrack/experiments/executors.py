@@ -35,12 +35,6 @@ def default_workers() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
-def _worker_init() -> None:
-    # One torch thread per worker (the runs' configs say so too; this also covers import-time pools).
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    os.environ.setdefault("MKL_NUM_THREADS", "1")
-
-
 class LocalExecutor:
     """A pool of ``workers`` processes on this machine (1 runs in this process, which is easiest to debug).
 
@@ -62,9 +56,21 @@ class LocalExecutor:
             for task in tasks:
                 yield _call(fn, task)
             return
-        # spawn: a fresh interpreter per worker, no inherited torch/MuJoCo state or threads.
-        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"), initializer=_worker_init)
-        futures = {pool.submit(fn, task): task for task in tasks}
+        # spawn: a fresh interpreter per worker, no inherited torch/MuJoCo state or threads. The
+        # workers read OMP/MKL thread counts from the environment they start with (before torch is
+        # imported), so set one thread there; each run's config also sets torch's thread count.
+        saved = {k: os.environ.get(k) for k in ("OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+        for k, v in saved.items():
+            os.environ[k] = v or "1"
+        try:
+            pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
+            futures = {pool.submit(fn, task): task for task in tasks}
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
         previous_term = signal.getsignal(signal.SIGTERM)
 
         def _forward_term(signum, frame):
