@@ -33,14 +33,14 @@ class Budget:
     default_seeds: int = 1
     eval_episodes: int = 3
     overrides: tuple[str, ...] = field(default=())  # for every cell
-    sac_overrides: tuple[str, ...] = SAC_FAST  # for the SAC cells (UR5, iiwa)
+    sac_overrides: tuple[str, ...] = SAC_FAST  # for cells trained with SAC (UR5, iiwa)
 
     def steps_for(self, base_config: str) -> int | None:
         return self.total_steps.get(base_config, self.total_steps.get("*"))
 
-    def overrides_for(self, base_config: str) -> list[str]:
+    def overrides_for(self, base_config: str, algorithm: str) -> list[str]:
         out = list(self.overrides)
-        if base_config != "two_link_dqn":
+        if algorithm == "sac":
             out += self.sac_overrides
         steps = self.steps_for(base_config)
         if steps is not None:

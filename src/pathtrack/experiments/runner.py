@@ -45,8 +45,9 @@ def build_tasks(experiments: list[Experiment], seeds: int, budget: Budget, runs_
     tasks = []
     for plan in plan_cells(experiments, seeds):
         cell = plan.cell
+        algorithm = load_run_config(cell.base_config, list(cell.overrides)).algorithm
         for seed in range(plan.seeds):
-            overrides = [*cell.overrides, *budget.overrides_for(cell.budget_group), f"train.seed={seed}",
+            overrides = [*cell.overrides, *budget.overrides_for(cell.budget_group, algorithm), f"train.seed={seed}",
                          f"name={cell.key.replace('/', '_')}"]
             config = load_run_config(cell.base_config, overrides)
             tasks.append(
