@@ -45,9 +45,12 @@ class StoreView:
         self.runs = out / "runs"
         self.seeds = seeds_per_cell
         self.collected: dict[str, dict] = {}  # every number shown, for results.json
+        self._records: dict[tuple[str, str], list[dict]] = {}  # each evaluation file is read once
 
     def records(self, key: str, variant: str = NOMINAL) -> list[dict]:
-        return load_evaluations(self.runs, key, range(self.seeds.get(key, 0)), variant)
+        if (key, variant) not in self._records:
+            self._records[key, variant] = load_evaluations(self.runs, key, range(self.seeds.get(key, 0)), variant)
+        return self._records[key, variant]
 
     def stat(self, key: str, metric: str, tracker: str = "policy", variant: str = NOMINAL) -> Stat:
         s = metric_stat(self.records(key, variant), tracker, metric)
