@@ -1,13 +1,14 @@
 """SAC training throughput: env steps per second, Stable-Baselines3 vs the fast backend, in the same run.
 
-    python benchmarks/training_throughput.py [--steps 1000] [--repeats 2] [--threads 1 2] [--json out.json]
+    python benchmarks/training_throughput.py [--steps 1000] [--repeats 2] [--threads 1 2] [--variants sb3 fast fast-ln] [--json out.json]
 
 UR5 velocity control, the paper's SAC (2x200 ReLU actor and critics, batch 128, buffer 1e6), one
 gradient step per environment step (UTD 1). Each measurement first takes ``learning_starts``
 random steps (not timed), then times ``--steps`` steps with their updates. It also times the
 gradient step alone (``--updates`` of them on the filled buffer). Configurations alternate and the
 median of ``--repeats`` is reported, so load from other processes hits both alike; the ratio to
-SB3 at 1 thread is the number to read, not the absolute rates.
+SB3 at 1 thread is the number to read, not the absolute rates. A ``-ln`` variant trains with
+``sac.critic_layer_norm=true`` (LayerNorm in the critics), to show what that option costs.
 """
 
 from __future__ import annotations
@@ -25,9 +26,14 @@ from pathtrack.envs import PathTrackingEnv
 from pathtrack.training.trainer import build_algorithm, make_env
 
 
-def measure(backend: str, threads: int, steps: int, updates: int, warmup: int, seed: int = 0) -> dict:
+VARIANTS = ("sb3", "fast", "sb3-ln", "fast-ln")
+
+
+def measure(variant: str, threads: int, steps: int, updates: int, warmup: int, seed: int = 0) -> dict:
     torch.set_num_threads(threads)
-    config = load_run_config("ur5_velocity", [f"train.backend={backend}", f"sac.learning_starts={warmup}", f"train.seed={seed}"])
+    backend, layer_norm = variant.removesuffix("-ln"), variant.endswith("-ln")
+    overrides = [f"train.backend={backend}", f"sac.learning_starts={warmup}", f"train.seed={seed}", f"sac.critic_layer_norm={layer_norm}"]
+    config = load_run_config("ur5_velocity", overrides)
     if backend == "fast":
         env = PathTrackingEnv(config.env)
         model = build_algorithm(config, env)
@@ -57,7 +63,7 @@ def measure(backend: str, threads: int, steps: int, updates: int, warmup: int, s
             env_alone.reset()
     env_step = (time.perf_counter() - start) / 200
     return {
-        "backend": backend,
+        "backend": variant,
         "threads": threads,
         "env_steps_per_s": steps / train_time,
         "update_ms": 1e3 * update_time / updates,
@@ -72,9 +78,12 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=1000, help="random steps before timing (learning_starts)")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--variants", nargs="+", choices=VARIANTS, default=["sb3", "fast", "fast-ln"])
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
-    configs = [(b, t) for t in args.threads for b in ("sb3", "fast")]
+    if "sb3" not in args.variants:
+        parser.error("--variants must include sb3 (the reference the ratios are taken against)")
+    configs = [(b, t) for t in args.threads for b in args.variants]
     samples: dict[tuple, list[dict]] = {c: [] for c in configs}
     for r in range(args.repeats):
         for backend, threads in configs:

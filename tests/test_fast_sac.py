@@ -36,6 +36,10 @@ def _linear_pairs(flat_params, stacked_index=None):
     return pairs
 
 
+def _norm_pairs(flat_params, stacked_index):
+    return [(g[stacked_index, 0], b[stacked_index, 0]) for g, b in zip(flat_params.g, flat_params.beta)]
+
+
 def _copy_into_sb3(fast: FastSAC, sac) -> None:
     import torch.nn as nn
 
@@ -55,6 +59,11 @@ def _copy_into_sb3(fast: FastSAC, sac) -> None:
                 for m, (w, b) in zip([m for m in qf if isinstance(m, nn.Linear)], _linear_pairs(source, i)):
                     m.weight.copy_(w.T)
                     m.bias.copy_(b)
+                norms = [m for m in qf if isinstance(m, nn.LayerNorm)]
+                assert len(norms) == len(source.g)
+                for m, (g, b) in zip(norms, _norm_pairs(source, i)):
+                    m.weight.copy_(g)
+                    m.bias.copy_(b)
 
 
 def _assert_same_weights(fast: FastSAC, sac, atol=2e-6) -> None:
@@ -73,24 +82,35 @@ def _assert_same_weights(fast: FastSAC, sac, atol=2e-6) -> None:
             for m, (w, b) in zip([m for m in qf if isinstance(m, nn.Linear)], _linear_pairs(source, i)):
                 torch.testing.assert_close(m.weight.T, w, atol=atol, rtol=1e-5)
                 torch.testing.assert_close(m.bias, b, atol=atol, rtol=1e-5)
+            for m, (g, b) in zip([m for m in qf if isinstance(m, nn.LayerNorm)], _norm_pairs(source, i)):
+                torch.testing.assert_close(m.weight, g, atol=atol, rtol=1e-5)
+                torch.testing.assert_close(m.bias, b, atol=atol, rtol=1e-5)
 
 
-@pytest.mark.parametrize("ent_coef", [0.2, "auto"])
-def test_fast_sac_steps_match_sb3_sac_train(ent_coef, monkeypatch):
+@pytest.mark.parametrize(("ent_coef", "layer_norm"), [(0.2, False), ("auto", False), (0.2, True)])
+def test_fast_sac_steps_match_sb3_sac_train(ent_coef, layer_norm, monkeypatch):
     from stable_baselines3 import SAC
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.type_aliases import ReplayBufferSamples
 
+    from pathtrack.training.critics import LayerNormSACPolicy
+
     fast = FastSAC(
         OBS, ACT, -np.ones(ACT), np.ones(ACT), hidden_sizes=HIDDEN, batch_size=BATCH, buffer_size=100,
-        learning_rate=1e-3, gamma=0.9, tau=0.1, ent_coef=ent_coef, seed=3,
+        learning_rate=1e-3, gamma=0.9, tau=0.1, ent_coef=ent_coef, critic_layer_norm=layer_norm, seed=3,
     )  # fmt: skip
+    if layer_norm:  # gains and shifts away from 1 and 0, so that a wrong gradient for them shows
+        with torch.no_grad():
+            for g, b in zip(fast.critic.g, fast.critic.beta):
+                g.uniform_(0.5, 1.5, generator=fast.gen)
+                b.uniform_(-0.3, 0.3, generator=fast.gen)
+            fast.critic_target.copy_(fast.critic.data)
     rng = np.random.default_rng(0)
     for i in range(12):
         fast.replay_buffer.add(rng.normal(size=OBS), rng.uniform(-1, 1, ACT), rng.normal(), rng.normal(size=OBS), i % 4 == 0)
 
     sac = SAC(
-        "MlpPolicy", _Box(), learning_rate=1e-3, batch_size=BATCH, gamma=0.9, tau=0.1, ent_coef=ent_coef,
+        LayerNormSACPolicy if layer_norm else "MlpPolicy", _Box(), learning_rate=1e-3, batch_size=BATCH, gamma=0.9, tau=0.1, ent_coef=ent_coef,
         policy_kwargs={"net_arch": list(HIDDEN), "activation_fn": torch.nn.ReLU}, device="cpu", seed=0,
     )  # fmt: skip
     sac.set_logger(configure(None, []))

@@ -316,3 +316,27 @@ def test_resuming_with_a_checkpoint_made_for_another_arm_is_a_clear_error(tiny_r
     assert main(["train", "--resume", str(foreign), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "does not fit this run's environment" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("backend", ["sb3", "fast"])
+def test_critic_layer_norm_trains_saves_and_loads_in_both_backends(tmp_path, backend):
+    """``sac.critic_layer_norm`` puts a LayerNorm after each critic hidden layer; the run saves, reloads and evaluates."""
+    import torch
+
+    config = load_run_config("ur5_velocity", [*TINY, f"train.backend={backend}", "sac.critic_layer_norm=true"])
+    run_dir = tmp_path / backend
+    train(config, run_dir, show_progress=False)
+    run = RunDirectory(run_dir)
+    assert RunDirectory(run_dir).load_config().sac.critic_layer_norm is True
+    model = load_policy(run.model_file, "sac")
+    if backend == "sb3":
+        norms = [m for m in model.critic.qf0 if isinstance(m, torch.nn.LayerNorm)]
+        assert [m.normalized_shape for m in norms] == [(200,), (200,)]
+        assert len([m for m in model.critic_target.qf1 if isinstance(m, torch.nn.LayerNorm)]) == 2
+        trained_gain = norms[0].weight.detach()
+    else:
+        assert model.hyper["critic_layer_norm"] is True and len(model.critic.g) == 2
+        trained_gain = model.critic.g[0]
+    # 250 gradient steps moved the gains off their initial 1.
+    assert not torch.allclose(trained_gain, torch.ones_like(trained_gain))
+    assert evaluate_run(run_dir, write=False)["metrics"]["policy"]["mean_tracking_error"]["mean"] > 0

@@ -240,7 +240,7 @@ class _OffPolicyConfig(_Strict):
 
     def algorithm_kwargs(self) -> dict:
         """Keyword arguments for the SB3 constructor (hidden_sizes become ReLU layers, as in the paper)."""
-        kwargs = self.model_dump(exclude={"hidden_sizes"})
+        kwargs = self.model_dump(exclude={"hidden_sizes", "critic_layer_norm"})
         kwargs["policy_kwargs"] = {"net_arch": list(self.hidden_sizes), "activation_fn": "relu"}
         return kwargs
 
@@ -249,6 +249,11 @@ class SACConfig(_OffPolicyConfig):
     """SAC hyperparameters; defaults are the paper's (sections 4.2 and 4.3)."""
 
     ent_coef: float | Literal["auto"] = Field(default=1e-3, description="Fixed entropy weight alpha, or 'auto'.")
+    critic_layer_norm: bool = Field(
+        default=False,
+        description="LayerNorm after each hidden layer of the critics (Linear -> LayerNorm -> ReLU). Not in the paper; "
+        "it stops the critics' Q-value divergence seen in velocity control (docs/training-backends.md).",
+    )
 
     @model_validator(mode="after")
     def _entropy_weight(self) -> SACConfig:

@@ -6,7 +6,9 @@ the same hyperparameters, schedule and formulas; only the implementation differs
 * **Networks.** Actor: MLP ``obs -> hidden (ReLU) -> 2*act_dim`` (mean, log-std clamped to
   [-20, 2]); action ``a = tanh(mean + std * eps)``. Twin critics ``Q_i(obs, a)``: MLPs on
   ``concat(obs, a)``, stored *stacked* (weights of shape (2, in, out)) so both run as one batched
-  matmul. Initialisation as ``torch.nn.Linear`` (uniform +-1/sqrt(fan_in)).
+  matmul. Initialisation as ``torch.nn.Linear`` (uniform +-1/sqrt(fan_in)). With
+  ``critic_layer_norm`` each critic hidden layer is ``Linear -> LayerNorm -> ReLU`` (SB3 with
+  :class:`pathtrack.training.critics.LayerNormSACPolicy`; not in the paper, see docs/training-backends.md).
 * **Losses** (per gradient step, batch B sampled uniformly from the replay buffer), in SB3's order:
 
   1. ``a_pi, logp = actor(obs)`` with ``logp = sum(log N(u; mean, std)) - sum(log(1 - a_pi^2 + 1e-6))``.
@@ -55,6 +57,7 @@ FORMAT_VERSION = 1
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
 SQUASH_EPS = 1e-6  # SB3's epsilon in log(1 - tanh(u)^2 + eps)
 HALF_LOG_2PI = 0.5 * math.log(2.0 * math.pi)
+LAYER_NORM_EPS = 1e-5  # torch.nn.LayerNorm's default
 
 
 # --- parameters: one flat vector per network, views per layer ------------------------------------
@@ -65,22 +68,31 @@ class FlatParams:
     (twin critics) and biases are shaped (2, 1, out) so they broadcast over the batch.
     """
 
-    def __init__(self, sizes: list[int], stack: int | None = None) -> None:
+    def __init__(self, sizes: list[int], stack: int | None = None, layer_norm: bool = False) -> None:
         self.sizes = sizes
         shapes = []
         for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
             shapes.append((stack, fan_in, fan_out) if stack else (fan_in, fan_out))
             shapes.append((stack, 1, fan_out) if stack else (fan_out,))
+        n_linear = len(shapes)
+        if layer_norm:  # gain and shift of a LayerNorm after each hidden layer, after all linear layers in memory
+            for width in sizes[1:-1]:
+                shapes += [(stack, 1, width) if stack else (width,)] * 2
         total = sum(math.prod(s) for s in shapes)
         self.data = torch.zeros(total)
         self.grad = torch.zeros(total)
         self.W, self.b, self.gW, self.gb = [], [], [], []
+        self.g, self.beta, self.gg, self.gbeta = [], [], [], []  # LayerNorm parameters (empty without it)
         at = 0
         for i, shape in enumerate(shapes):
             n = math.prod(shape)
             view, gview = self.data[at : at + n].view(shape), self.grad[at : at + n].view(shape)
-            (self.W if i % 2 == 0 else self.b).append(view)
-            (self.gW if i % 2 == 0 else self.gb).append(gview)
+            if i < n_linear:
+                (self.W if i % 2 == 0 else self.b).append(view)
+                (self.gW if i % 2 == 0 else self.gb).append(gview)
+            else:
+                (self.g if (i - n_linear) % 2 == 0 else self.beta).append(view)
+                (self.gg if (i - n_linear) % 2 == 0 else self.gbeta).append(gview)
             at += n
 
     def init_like_torch_linear(self, gen: torch.Generator) -> None:
@@ -88,15 +100,26 @@ class FlatParams:
             bound = 1.0 / math.sqrt(w.shape[-2])
             w.uniform_(-bound, bound, generator=gen)
             b.uniform_(-bound, bound, generator=gen)
+        for g in self.g:  # torch.nn.LayerNorm: gain 1, shift 0
+            g.fill_(1.0)
 
 
 def _mlp_forward(p: FlatParams, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
-    """Output and the post-ReLU activations (the backward pass needs them). ``x``: (B, in) or (2, B, in)."""
+    """Output and what the backward pass needs: per hidden layer the post-ReLU activation, and with
+    LayerNorm also the normalised pre-activation and its 1/std. ``x``: (B, in) or (2, B, in)."""
     hidden = []
     h = x
-    for w, b in zip(p.W[:-1], p.b[:-1]):
-        h = torch.relu_(torch.baddbmm(b, h, w) if w.dim() == 3 else torch.addmm(b, h, w))
-        hidden.append(h)
+    for i, (w, b) in enumerate(zip(p.W[:-1], p.b[:-1])):
+        z = torch.baddbmm(b, h, w) if w.dim() == 3 else torch.addmm(b, h, w)
+        if p.g:
+            # LayerNorm over the layer's units (torch.nn.LayerNorm's kernel, without its affine part:
+            # the twin critics' gains differ, so gain and shift are applied here, broadcast per critic).
+            z_hat, mean, rstd = torch.native_layer_norm(z, z.shape[-1:], None, None, LAYER_NORM_EPS)
+            h = torch.relu_(torch.addcmul(p.beta[i], z_hat, p.g[i]))
+            hidden.append((h, z_hat, z, mean, rstd))
+        else:
+            h = torch.relu_(z)
+            hidden.append(h)
     w, b = p.W[-1], p.b[-1]
     return (torch.baddbmm(b, h, w) if w.dim() == 3 else torch.addmm(b, h, w)), hidden
 
@@ -106,14 +129,28 @@ def _relu_backward(d: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
     return torch.ops.aten.threshold_backward(d, h, 0.0)
 
 
-def _mlp_backward(p: FlatParams, x: torch.Tensor, hidden: list[torch.Tensor], d_out: torch.Tensor, write_grads: bool, input_cols: slice | None = None):
-    """Backpropagate ``d_out`` (dL/d output) through the ReLU MLP.
+def _layer_norm_backward(p: FlatParams, i: int, d: torch.Tensor, cache: tuple, write_grads: bool) -> torch.Tensor:
+    """dL/dz of ``y = g * (z - mean) / std + beta`` given dL/dy; writes dL/dg, dL/dbeta when ``write_grads``."""
+    _, z_hat, z, mean, rstd = cache
+    if write_grads:
+        batch_axis = 1 if d.dim() == 3 else 0
+        torch.sum(d * z_hat, dim=batch_axis, keepdim=d.dim() == 3, out=p.gg[i])
+        torch.sum(d, dim=batch_axis, keepdim=d.dim() == 3, out=p.gbeta[i])
+    d_z, _, _ = torch.ops.aten.native_layer_norm_backward(d * p.g[i], z, z.shape[-1:], mean, rstd, None, None, [True, False, False])
+    return d_z
 
-    Writes dL/dW, dL/db into ``p.gW``/``p.gb`` when ``write_grads``; returns dL/d input[..., input_cols]
-    when ``input_cols`` is given (the actor loss needs dQ/da only, not the critic weights' gradients).
+
+def _mlp_backward(p: FlatParams, x: torch.Tensor, hidden: list, d_out: torch.Tensor, write_grads: bool, input_cols: slice | None = None):
+    """Backpropagate ``d_out`` (dL/d output) through the ReLU MLP (with its LayerNorms, if any).
+
+    Writes dL/dW, dL/db (and dL/dg, dL/dbeta) into ``p``'s gradients when ``write_grads``; returns
+    dL/d input[..., input_cols] when ``input_cols`` is given (the actor loss needs dQ/da only, not
+    the critic weights' gradients).
     """
     stacked = p.W[0].dim() == 3
-    inputs = [x, *hidden]
+    norm = bool(p.g)
+    activations = [h[0] for h in hidden] if norm else hidden
+    inputs = [x, *activations]
     d = d_out
     for i in range(len(p.W) - 1, -1, -1):
         if write_grads:
@@ -130,7 +167,9 @@ def _mlp_backward(p: FlatParams, x: torch.Tensor, hidden: list[torch.Tensor], d_
                 d = d * w.transpose(-1, -2)
             else:
                 d = torch.bmm(d, w.transpose(1, 2)) if stacked else torch.mm(d, w.t())
-            d = _relu_backward(d, hidden[i - 1])
+            d = _relu_backward(d, activations[i - 1])
+            if norm:
+                d = _layer_norm_backward(p, i - 1, d, hidden[i - 1], write_grads)
         elif input_cols is not None:
             w_in = p.W[0][..., input_cols, :]
             return torch.bmm(d, w_in.transpose(1, 2)) if stacked else torch.mm(d, w_in.t())
@@ -262,6 +301,7 @@ class FastSAC:
         train_freq: int = 1,
         gradient_steps: int = 1,
         ent_coef: float | str = 1e-3,
+        critic_layer_norm: bool = False,
         seed: int = 0,
     ) -> None:
         self.obs_dim, self.act_dim = int(obs_dim), int(act_dim)
@@ -276,6 +316,7 @@ class FastSAC:
             "train_freq": int(train_freq),
             "gradient_steps": int(gradient_steps),
             "ent_coef": ent_coef if ent_coef == "auto" else float(ent_coef),
+            "critic_layer_norm": bool(critic_layer_norm),
             "seed": int(seed),
         }
         self.low = np.asarray(low, np.float32).reshape(self.act_dim)
@@ -288,13 +329,15 @@ class FastSAC:
         self.gen = torch.Generator().manual_seed(int(seed))
         self.rng = np.random.default_rng(seed)
         self.actor = FlatParams([self.obs_dim, *h, 2 * self.act_dim])
-        self.critic = FlatParams([self.obs_dim + self.act_dim, *h, 1], stack=2)
+        self.critic = FlatParams([self.obs_dim + self.act_dim, *h, 1], stack=2, layer_norm=self.hyper["critic_layer_norm"])
         self.actor.init_like_torch_linear(self.gen)
         self.critic.init_like_torch_linear(self.gen)
         self.critic_target = self.critic.data.clone()
         self._target = FlatParams.__new__(FlatParams)  # views of critic_target, same layout as the critic
         self._target.W = [self._view(self.critic_target, self.critic, w) for w in self.critic.W]
         self._target.b = [self._view(self.critic_target, self.critic, b) for b in self.critic.b]
+        self._target.g = [self._view(self.critic_target, self.critic, g) for g in self.critic.g]
+        self._target.beta = [self._view(self.critic_target, self.critic, b) for b in self.critic.beta]
         lr = self.hyper["learning_rate"]
         self.actor_opt = Adam(self.actor.data, self.actor.grad, lr)
         self.critic_opt = Adam(self.critic.data, self.critic.grad, lr)

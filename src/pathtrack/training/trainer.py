@@ -36,6 +36,7 @@ from pathtrack.config import ConfigError, RunConfig
 from pathtrack.envs import PathTrackingEnv
 from pathtrack.evaluation import evaluate
 from pathtrack.storage import atomic_path, write_json, write_text
+from pathtrack.training.critics import LayerNormSACPolicy
 from pathtrack.training.fast_sac import FastSAC
 from pathtrack.training.policy import PolicyTracker
 from pathtrack.training.replay import load_replay, save_replay
@@ -91,8 +92,9 @@ def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None)
     kwargs = hyper.algorithm_kwargs()
     kwargs["policy_kwargs"]["activation_fn"] = torch.nn.ReLU
     algorithm = SAC if config.algorithm == "sac" else DQN
+    policy = LayerNormSACPolicy if config.algorithm == "sac" and config.sac.critic_layer_norm else "MlpPolicy"
     return algorithm(
-        "MlpPolicy",
+        policy,
         env,
         seed=config.train.seed,
         device="cpu",
