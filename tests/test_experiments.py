@@ -109,6 +109,26 @@ def test_reproduce_trains_once_and_then_reuses_the_store(tmp_path):
     assert second.outcomes[0].nominal == first.outcomes[0].nominal
 
 
+def test_set_overrides_change_every_cell_and_name_the_store(tmp_path):
+    tasks = build_tasks(select(["table2", "fig9_10"]), 1, get_budget("quick"), tmp_path, ("sac.critic_layer_norm=true",))
+    assert tasks and all(t.config["sac"]["critic_layer_norm"] is True for t in tasks)
+    # the cell's own settings survive
+    by_key = {t.key: t for t in tasks}
+    assert by_key["ur5/velocity/noise1-tr0-n10"].config["env"]["interval"] == 10
+    from pathtrack.experiments.runner import store_name
+
+    assert store_name("quick", ()) == "quick"
+    assert store_name("quick", ("sac.critic_layer_norm=true",)) == "quick+sac.critic_layer_norm=true"
+
+    result = reproduce(["fig3_4"], budget="smoke", out=tmp_path / "variant", executor=LocalExecutor(workers=1),
+                       overrides=["dqn.learning_rate=0.001"])
+    assert not result.failures
+    run = RunDirectory(tmp_path / "variant/runs/two_link/dqn/seed0")
+    assert run.load_config().dqn.learning_rate == 0.001
+    assert "every cell trained with `dqn.learning_rate=0.001`" in (tmp_path / "variant/report/README.md").read_text()
+    assert json.loads((tmp_path / "variant/manifest.json").read_text())["overrides"] == ["dqn.learning_rate=0.001"]
+
+
 def test_a_store_made_with_another_configuration_is_refused(tmp_path):
     _two_link_smoke(tmp_path)
     task = build_tasks(select(["fig3_4"]), 1, get_budget("smoke"), tmp_path / "store/runs")[0]
@@ -140,6 +160,10 @@ def test_a_cell_killed_before_its_first_checkpoint_starts_afresh(tmp_path):
         (["reproduce", "table1", "--executor", "slurm"], "unknown executor 'slurm'; valid: local, ray"),
         (["reproduce", "table1", "--workers", "0"], "--workers must be at least 1"),
         (["reproduce", "table1", "--address", "127.0.0.1:1"], "--address is for --executor ray"),
+        (["reproduce", "table1", "--set", "env.interval=5"], "--set env.interval: that key defines the cells"),
+        (["reproduce", "table1", "--set", "train.seed=3"], "--set train.seed: that key defines the cells"),
+        (["reproduce", "table1", "--set", "sac.critic_layer_norm"], "expected KEY=VALUE"),
+        (["reproduce", "table1", "--set", "sac.critic_layer_norm=maybe"], "critic_layer_norm"),
     ],
 )
 def test_reproduce_refuses_bad_input_with_exit_status_2(tmp_path, capsys, argv, needle):

@@ -108,7 +108,8 @@ def cmd_reproduce(args) -> int:
     from pathtrack.experiments import make_executor, reproduce
 
     executor = make_executor(args.executor, workers=args.workers, address=args.address)
-    result = reproduce(args.experiments, seeds=args.seeds, budget=args.budget, out=args.out, executor=executor)
+    result = reproduce(args.experiments, seeds=args.seeds, budget=args.budget, out=args.out, executor=executor,
+                       overrides=args.set)
     print(
         f"{len(result.outcomes)} cell runs in {result.wall_time_s / 60:.1f} min: {result.count('trained')} trained, "
         f"{result.count('resumed')} resumed, {result.count('reused')} reused, {len(result.interrupted)} interrupted, "
@@ -208,6 +209,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--executor", default="local", help="local (worker processes) or ray")
     p.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
     p.add_argument("--address", default=None, help="Ray cluster address, e.g. 10.0.0.1:6379 (default: start a local one)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="change every cell the same way, e.g. --set sac.critic_layer_norm=true (repeatable; the store "
+                        "defaults to results/BUDGET+KEY=VALUE, the report says so)")
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("experiments", help="list the paper's experiments that `reproduce` knows")
     p.set_defaults(func=cmd_experiments)

@@ -40,16 +40,47 @@ class ReproduceResult:
         return sum(o.status == status for o in self.outcomes)
 
 
-def build_tasks(experiments: list[Experiment], seeds: int, budget: Budget, runs_root: Path) -> list[CellTask]:
+#: What makes a cell the cell it is (or names its run): ``--set`` may not change these.
+_CELL_DEFINING = ("env.robot", "env.control_mode", "env.discrete_actions", "train.seed", "train.algorithm", "name")
+
+
+def check_user_overrides(overrides: Iterable[str], experiments: list[Experiment]) -> tuple[str, ...]:
+    """``--set KEY=VALUE`` overrides applied to every cell; refuse those that would redefine a cell."""
+    overrides = tuple(overrides)
+    defining = set(_CELL_DEFINING)
+    for plan in plan_cells(experiments, 1):
+        defining.update(o.split("=", 1)[0] for o in plan.cell.overrides)
+    for item in overrides:
+        key = item.split("=", 1)[0].strip()
+        if "=" not in item or not key:
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE, e.g. sac.critic_layer_norm=true")
+        if key in defining:
+            raise ConfigError(
+                f"--set {key}: that key defines the cells of the paper's grid (or their seeds); "
+                f"keys --set may not change: {', '.join(sorted(defining))}"
+            )
+    return overrides
+
+
+def store_name(budget: str, overrides: tuple[str, ...]) -> str:
+    """Default store directory name: the budget, plus the overrides so a variant never mixes with the paper's runs."""
+    if not overrides:
+        return budget
+    slug = "+".join(o.replace("/", "_").replace(" ", "") for o in overrides)
+    return f"{budget}+{slug}"
+
+
+def build_tasks(experiments: list[Experiment], seeds: int, budget: Budget, runs_root: Path,
+                overrides: tuple[str, ...] = ()) -> list[CellTask]:
     """One task per (cell, seed), each with its resolved config and the payloads to evaluate."""
     tasks = []
     for plan in plan_cells(experiments, seeds):
         cell = plan.cell
         algorithm = load_run_config(cell.base_config, list(cell.overrides)).algorithm
         for seed in range(plan.seeds):
-            overrides = [*cell.overrides, *budget.overrides_for(cell.budget_group, algorithm), f"train.seed={seed}",
-                         f"name={cell.key.replace('/', '_')}"]
-            config = load_run_config(cell.base_config, overrides)
+            overrides_ = [*cell.overrides, *budget.overrides_for(cell.budget_group, algorithm), *overrides,
+                          f"train.seed={seed}", f"name={cell.key.replace('/', '_')}"]
+            config = load_run_config(cell.base_config, overrides_)
             tasks.append(
                 CellTask(
                     key=cell.key,
@@ -72,24 +103,32 @@ def reproduce(
     write_report: bool = True,
     log: Callable[[str], None] | None = None,
     task_fn: Callable[[CellTask], CellOutcome] = run_cell,
+    overrides: Iterable[str] = (),
 ) -> ReproduceResult:
-    """Train and evaluate every cell the named experiments need, then write ``OUT/report/README.md``."""
+    """Train and evaluate every cell the named experiments need, then write ``OUT/report/README.md``.
+
+    ``overrides`` (``--set``) change every cell the same way, e.g. ``["sac.critic_layer_norm=true"]``,
+    to try a variant on the paper's whole grid; they go into the store's name and the report.
+    """
     experiments = select(names)
+    overrides = check_user_overrides(overrides, experiments)
     chosen = budget if isinstance(budget, Budget) else get_budget(budget)
     seeds = chosen.default_seeds if seeds is None else seeds
     if seeds < 1:
         raise ConfigError(f"--seeds must be at least 1, got {seeds}")
-    out = Path(out) if out is not None else Path("results") / chosen.name
+    out = Path(out) if out is not None else Path("results") / store_name(chosen.name, overrides)
     runs_root = out / "runs"
     executor = executor or LocalExecutor()
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
 
-    tasks = build_tasks(experiments, seeds, chosen, runs_root)
+    tasks = build_tasks(experiments, seeds, chosen, runs_root, overrides)
     result = ReproduceResult(out, chosen.name, [e.name for e in experiments])
     write_json(out / "manifest.json", {"experiments": result.experiments, "seeds": seeds, "budget": chosen.name,
+                                       "overrides": list(overrides),
                                        "cells": sorted({t.key for t in tasks}), "tasks": len(tasks)})
     log(f"reproduce: {len(tasks)} cell runs for {', '.join(result.experiments)} "
-        f"(budget {chosen.name}, {seeds} seed(s), executor {executor.name}) into {out}")
+        f"(budget {chosen.name}, {seeds} seed(s), executor {executor.name}"
+        + (f", overrides {' '.join(overrides)}" if overrides else "") + f") into {out}")
     started = time.perf_counter()
     try:
         for i, (task, outcome, error) in enumerate(executor.run(tasks, task_fn), start=1):
@@ -104,7 +143,8 @@ def reproduce(
     if write_report and not result.interrupted:
         from pathtrack.reports.reproduction import write_reproduction_report
 
-        result.report = write_reproduction_report(out, experiments, seeds, chosen, wall_time_s=result.wall_time_s)
+        result.report = write_reproduction_report(out, experiments, seeds, chosen, wall_time_s=result.wall_time_s,
+                                                  overrides=overrides)
         log(f"report: {result.report}")
     return result
 

@@ -428,7 +428,7 @@ def _steps_text(steps: dict[str, int]) -> str:
 
 
 def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: int, budget: Budget,
-                              wall_time_s: float | None = None) -> Path:
+                              wall_time_s: float | None = None, overrides: tuple[str, ...] = ()) -> Path:
     out = Path(out)
     report_dir = out / "report"
     seeds_per_cell = {p.cell.key: p.seeds for p in plan_cells(experiments, seeds)}
@@ -444,6 +444,7 @@ def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: i
         + ("**These are short trainings: the numbers show the method at work, not converged — use `--budget paper` "
            "for the paper's training length.**" if budget.name != "paper" else ""),
         "",
+        *([f"**Not the paper's settings:** every cell trained with `{' '.join(overrides)}`.", ""] if overrides else []),
         f"pathtrack {__version__}, {platform.machine()} ({platform.processor() or 'cpu'}), python {platform.python_version()}; "
         f"written {_dt.datetime.now().strftime('%Y-%m-%d %H:%M')}"
         + (f"; this run's wall-clock time {wall_time_s / 60:.1f} min (cells reused from the store take no time)" if wall_time_s else "")
@@ -479,5 +480,6 @@ def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: i
         sections.append("## Figures\n\n" + "\n\n".join(f"![{p.stem}]({p.name})" for p in figs))
     text = "\n".join(parts) + "\n" + "\n\n".join(sections) + "\n"
     write_json(report_dir / "results.json", {"budget": budget.name, "seeds": seeds, "experiments": names,
+                                             "overrides": list(overrides),
                                              "stats": view.collected})
     return write_text(report_dir / "README.md", text)
