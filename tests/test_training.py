@@ -340,3 +340,23 @@ def test_critic_layer_norm_trains_saves_and_loads_in_both_backends(tmp_path, bac
     # 250 gradient steps moved the gains off their initial 1.
     assert not torch.allclose(trained_gain, torch.ones_like(trained_gain))
     assert evaluate_run(run_dir, write=False)["metrics"]["policy"]["mean_tracking_error"]["mean"] > 0
+
+
+@pytest.mark.parametrize("backend", ["sb3", "fast"])
+def test_linear_learning_rate_decay_ends_at_learning_rate_end(tmp_path, backend):
+    """``sac.learning_rate_end`` decays every optimiser's rate linearly over the run, as SB3's LinearSchedule."""
+    from stable_baselines3.common.utils import LinearSchedule
+
+    config = load_run_config("ur5_velocity", [*TINY, f"train.backend={backend}", "sac.learning_rate_end=1e-4"])
+    trainer = Trainer(config, tmp_path / backend, show_progress=False)
+    trainer.train()
+    model = trainer.model
+    if backend == "sb3":
+        rates = [model.actor.optimizer.param_groups[0]["lr"], model.critic.optimizer.param_groups[0]["lr"]]
+    else:
+        rates = [model.actor_opt.lr, model.critic_opt.lr]
+        model.num_timesteps = 150  # half-way: the fast schedule is SB3's at progress_remaining 0.5
+        model._set_learning_rate(300)
+        assert model.critic_opt.lr == pytest.approx(LinearSchedule(1e-3, 1e-4, 1.0)(0.5)) == pytest.approx(5.5e-4)
+    assert rates == pytest.approx([1e-4, 1e-4])
+    assert load_run_config("ur5_velocity").sac.learning_rate_end is None  # the paper's constant rate by default

@@ -223,6 +223,13 @@ class _OffPolicyConfig(_Strict):
     """Hyperparameters SB3's off-policy algorithms share; field names are SB3's keywords."""
 
     learning_rate: float = Field(default=1e-3, gt=0, le=1.0)
+    learning_rate_end: float | None = Field(
+        default=None,
+        ge=0,
+        le=1.0,
+        description="None: a constant learning_rate (the paper). A number: decay linearly from learning_rate at the "
+        "first step to this at the last (SB3's LinearSchedule; not in the paper, docs/training-backends.md).",
+    )
     buffer_size: int = Field(default=1_000_000, ge=1000)
     batch_size: int = Field(default=128, ge=1)
     gamma: float = Field(default=0.99, gt=0, le=1.0)
@@ -240,7 +247,11 @@ class _OffPolicyConfig(_Strict):
 
     def algorithm_kwargs(self) -> dict:
         """Keyword arguments for the SB3 constructor (hidden_sizes become ReLU layers, as in the paper)."""
-        kwargs = self.model_dump(exclude={"hidden_sizes", "critic_layer_norm"})
+        kwargs = self.model_dump(exclude={"hidden_sizes", "critic_layer_norm", "learning_rate_end"})
+        if self.learning_rate_end is not None:
+            from stable_baselines3.common.utils import LinearSchedule  # here: config stays importable without torch
+
+            kwargs["learning_rate"] = LinearSchedule(self.learning_rate, self.learning_rate_end, 1.0)
         kwargs["policy_kwargs"] = {"net_arch": list(self.hidden_sizes), "activation_fn": "relu"}
         return kwargs
 

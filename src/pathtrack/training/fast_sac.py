@@ -23,7 +23,9 @@ the same hyperparameters, schedule and formulas; only the implementation differs
 
 * **Schedule**, as SB3 with ``train_freq=1, gradient_steps=1``: each environment step stores one
   transition, then (once more than ``learning_starts`` steps were taken) does ``gradient_steps``
-  updates. The first ``learning_starts`` actions are uniform random.
+  updates. The first ``learning_starts`` actions are uniform random. With ``learning_rate_end``
+  every optimiser's rate goes linearly from ``learning_rate`` to it over the ``learn`` call
+  (SB3's ``LinearSchedule`` at progress ``num_timesteps / total_timesteps``).
 
 Why it is fast: no autograd and no ``nn.Module``. The backward passes of these small MLPs are
 written out (a dozen matmuls, see :func:`_critic_backward` / :func:`_actor_backward`), each
@@ -293,6 +295,7 @@ class FastSAC:
         *,
         hidden_sizes=(200, 200),
         learning_rate: float = 1e-3,
+        learning_rate_end: float | None = None,
         buffer_size: int = 1_000_000,
         batch_size: int = 128,
         gamma: float = 0.99,
@@ -308,6 +311,7 @@ class FastSAC:
         self.hyper = {
             "hidden_sizes": [int(h) for h in hidden_sizes],
             "learning_rate": float(learning_rate),
+            "learning_rate_end": None if learning_rate_end is None else float(learning_rate_end),
             "buffer_size": int(buffer_size),
             "batch_size": int(batch_size),
             "gamma": float(gamma),
@@ -502,11 +506,21 @@ class FastSAC:
             else:
                 self._obs = next_obs
             if self.num_timesteps > starts and self.num_timesteps % freq == 0:
+                if hp["learning_rate_end"] is not None:
+                    self._set_learning_rate(total_timesteps)
                 for _ in range(grad_steps):
                     self.update()
             if callback is not None and not callback(self.num_timesteps):
                 break
         return self
+
+    def _set_learning_rate(self, total_timesteps: int) -> None:
+        """SB3's ``LinearSchedule(learning_rate, learning_rate_end, 1.0)`` at progress ``num_timesteps / total``."""
+        start, end = self.hyper["learning_rate"], self.hyper["learning_rate_end"]
+        lr = start + min(self.num_timesteps / total_timesteps, 1.0) * (end - start)
+        for opt in (self.actor_opt, self.critic_opt, self.alpha_opt):
+            if opt is not None:
+                opt.lr = lr
 
     # --- files ---------------------------------------------------------------------------------
     def _meta(self) -> dict:
