@@ -77,7 +77,8 @@ def cmd_demo(args) -> int:
     run_dir = Path(args.run_dir) if args.run_dir else Path("runs") / f"demo-{_timestamp()}"
     print(
         f"pathtrack demo: training a {config.env.robot.upper()} {config.env.control_mode.value}-control tracker "
-        f"with SAC for {config.train.total_steps} steps into {run_dir}",
+        f"with SAC{' (LayerNorm critics)' if config.sac.critic_layer_norm else ''} for {config.train.total_steps} steps "
+        f"into {run_dir}",
         file=sys.stderr,
     )
     result = train(config, run_dir, show_progress=not args.quiet)

@@ -1,5 +1,7 @@
-# The README's main job: UR5 velocity control, n=1, terminal reward (Table 2's best cell), a few minutes of SAC
-# (the fast backend: SB3's SAC step for step, ~2.5x the updates per second; docs/training-backends.md)
+# The README's main job: UR5 velocity control, n=1, terminal reward (Table 2's best cell), about five minutes of SAC
+# with the fast backend (SB3's SAC step for step, ~2.5x the updates per second; docs/training-backends.md).
+# Not the paper's: LayerNorm in the critics. With the paper's plain critics velocity-control SAC is unstable and
+# seed-dependent; with LayerNorm it learns on every seed tried (benchmarks/velocity_stability.py, README "Results").
 name: demo
 env:
   robot: ur5
@@ -7,8 +9,10 @@ env:
   interval: 1
   terminal_reward: true
   payload_kg: 0.5
+sac:
+  critic_layer_norm: true
 train:
   backend: fast
-  total_steps: 30000
-  eval_every: 1000
-  checkpoint_every: 5000
+  total_steps: 60000
+  eval_every: 2000
+  checkpoint_every: 10000
