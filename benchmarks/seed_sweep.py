@@ -52,7 +52,7 @@ def train_one(mode: str, variant: str, seed: int, steps: int, out: str) -> dict:
     if not (run.model_file.is_file() and curve and curve[-1]["steps"] >= steps):
         resume = run.config_file.is_file() and any(run_dir.glob("checkpoints/*"))
         if run_dir.exists() and not resume:
-            raise SystemExit(f"{run_dir} holds an unfinished run without a checkpoint; remove it to retrain")
+            raise RuntimeError(f"{run_dir} holds an unfinished run without a checkpoint; remove it to retrain")
         train(config, run_dir, show_progress=False, resume=resume)
         curve = read_curve(run.curve_file)
     errors = [row["mean_tracking_error"] for row in curve]
