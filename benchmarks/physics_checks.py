@@ -16,7 +16,9 @@ relative moves of error, smoothness and energy are reported for both.
 Smoothness here is over the end point after each control step, without the reset point (so it
 differs in the third digit from ``Episode.metrics()``, which includes it).
 
-Deterministic (no learning); ``--set KEY=VALUE`` overrides an env config field for every case.
+Deterministic (no learning); ``--set KEY=VALUE`` overrides an env config field for every case,
+``--ik ROBOT:KEY=VALUE`` a :class:`~pathtrack.baselines.JacobianIKTracker` option for one arm
+(``--ik two_link:damping=0.03``: see docs/physics.md, "The two-link arm's position-mode baseline").
 """
 
 from __future__ import annotations
@@ -36,10 +38,10 @@ from pathtrack.storage import write_json
 CASES = [(robot, mode) for robot in ("two_link", "ur5", "iiwa7") for mode in ("position", "velocity")]
 
 
-def run_case(robot: str, mode: str, overrides: dict) -> dict:
+def run_case(robot: str, mode: str, overrides: dict, tracker_options: dict | None = None) -> dict:
     env = EnergyBooks(PathTrackingEnv(robot=robot, control_mode=mode, **overrides))
     base = env.unwrapped
-    tracker = JacobianIKTracker()
+    tracker = JacobianIKTracker(**(tracker_options or {}))
     obs, info = env.reset(seed=0)
     tracker.reset(env)
     achieved, desired = [], []
@@ -82,11 +84,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--convergence", action="store_true", help="also run at half the physics step")
     parser.add_argument("--json", metavar="FILE", help="write the figures as JSON")
     parser.add_argument("--robot", action="append", help="only these arms")
+    parser.add_argument("--ik", action="append", default=[], metavar="ROBOT:KEY=VALUE",
+                        help="a JacobianIKTracker option for one arm, e.g. two_link:damping=0.03")
     args = parser.parse_args(argv)
     overrides = {}
     for item in args.set:
         key, _, raw = item.partition("=")
         overrides[key] = yaml.safe_load(raw)
+    tracker_options: dict[str, dict] = {}
+    for item in args.ik:
+        robot, sep, assignment = item.partition(":")
+        key, eq, raw = assignment.partition("=")
+        if not sep or not eq or not key:
+            parser.error(f"--ik {item!r}: expected ROBOT:KEY=VALUE, e.g. two_link:damping=0.03")
+        tracker_options.setdefault(robot, {})[key] = yaml.safe_load(raw)
     rows, moves = [], []
     print("| arm | mode | sat. substeps / step | peak torque (N m) | avg error (m) | smoothness (rad) | energy net / abs (J) "
           "| books residual, end-of-step (J, % abs) | books residual, midpoint (J, % abs) |")
@@ -94,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     for robot, mode in CASES:
         if args.robot and robot not in args.robot:
             continue
-        r = run_case(robot, mode, overrides)
+        r = run_case(robot, mode, overrides, tracker_options.get(robot))
         rows.append(r)
         print(
             f"| {robot} | {mode} | {r['saturated_substeps_per_step']:.2f} | {r['peak_torque']:.1f} | {r['mean_tracking_error']:.4f} "
@@ -107,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
             dt = overrides.get("physics_dt", 0.002)
             n = overrides.get("integrator_steps", 1)
             for halving, changed in (("physics_dt", {"physics_dt": dt / 2}), ("integrator", {"integrator_steps": 2 * n})):
-                half = run_case(robot, mode, overrides | changed)
+                half = run_case(robot, mode, overrides | changed, tracker_options.get(robot))
                 move = {"robot": robot, "mode": mode, "halving": halving, "half": half}
                 for key in ("mean_tracking_error", "smoothness", "energy_abs", "work_abs_midpoint", "work_midpoint", "energy"):
                     move[key] = relative_move(r[key], half[key])
@@ -124,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
                 f"| {100 * m['work_midpoint']:.2f} % |"
             )
     if args.json:
-        write_json(args.json, {"overrides": overrides, "cases": rows, "convergence": moves})
+        write_json(args.json, {"overrides": overrides, "tracker_options": tracker_options, "cases": rows, "convergence": moves})
     return 0
 
 

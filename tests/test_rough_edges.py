@@ -189,6 +189,20 @@ def test_bug8_a_file_of_another_evaluation_is_not_replaced(fast_run):
     assert json.loads((fast_run / "eval_seed11.json").read_text()) == foreign
 
 
+def test_baseline_takes_env_settings_and_ik_options_and_saves_them(tmp_path, capsys):
+    # The two-link position baseline of docs/physics.md: within 1 cm with cubic set-points and damping 0.03.
+    out = tmp_path / "b"
+    argv = ["baseline", "--robot", "two_link", "--mode", "position", "--set", "setpoint_interpolation=cubic",
+            "--ik", "damping=0.03", "--out", str(out), "--json"]
+    assert main(argv) == 0
+    saved = json.loads((out / "baseline.json").read_text())
+    assert saved["env"]["setpoint_interpolation"] == "cubic" and saved["jacobian_ik_options"] == {"damping": 0.03}
+    assert saved["metrics"]["jacobian_ik"]["mean_tracking_error"]["mean"] < 0.01
+    assert main(["baseline", "--robot", "two_link", "--mode", "position", "--out", str(tmp_path / "paper")]) == 0
+    paper = json.loads((tmp_path / "paper" / "baseline.json").read_text())
+    assert paper["metrics"]["jacobian_ik"]["mean_tracking_error"]["mean"] > 0.1  # the set-point kicks (0.143 m)
+
+
 def test_bug8_each_baseline_call_writes_its_own_directory(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     assert main(["baseline", "--robot", "two_link", "--mode", "velocity"]) == 0
@@ -320,6 +334,9 @@ def test_scientific_notation_is_accepted_for_integer_fields_only_when_whole(tmp_
         ["train", "no_such_config"],
         ["eval"],  # argparse's usage error
         ["baseline", "--robot", "ur10"],
+        ["baseline", "--robot", "two_link", "--ik", "dampin=0.03"],
+        ["baseline", "--robot", "two_link", "--ik", "damping=-1"],
+        ["baseline", "--robot", "two_link", "--set", "velocity_ramp=quadratic"],
         ["eval", "/nonexistent/run"],
     ],
 )

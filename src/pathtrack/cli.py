@@ -106,18 +106,31 @@ def cmd_demo(args) -> int:
     return 0
 
 
+#: ``pathtrack baseline --ik KEY=VALUE``: the JacobianIKTracker options and how their values are read.
+IK_OPTIONS = {"damping": float, "gain": float, "feedback": str, "velocity_scheme": str}
+
+
 def cmd_baseline(args) -> int:
     from pathtrack.config import EnvConfig, validate
     from pathtrack.training import evaluate_baseline
 
+    from pathtrack.config import ConfigError, apply_overrides
+
     settings = {"robot": _robot_value(args), "control_mode": args.mode, "payload_kg": args.payload, "interval": args.interval}
     if args.path:
         settings["path"] = {"kind": "file", "file": args.path}
-    env_cfg = validate(EnvConfig, settings, "baseline settings")
+    env_settings = apply_overrides({"env": settings}, [f"env.{item}" if not item.startswith("env.") else item for item in args.set])
+    env_cfg = validate(EnvConfig, env_settings["env"], "baseline settings")
+    tracker_options = {}
+    for item in args.ik:
+        key, eq, raw = item.partition("=")
+        if not eq or key not in IK_OPTIONS:
+            raise ConfigError(f"--ik {item!r}: expected KEY=VALUE with KEY one of {', '.join(IK_OPTIONS)}")
+        tracker_options[key] = IK_OPTIONS[key](raw)
     out = Path(args.out) if args.out else _new_directory(
         Path("runs") / f"baseline-{env_cfg.robot_name}-{args.mode}-{_timestamp()}"
     )
-    result = evaluate_baseline(env_cfg, out, episodes=args.episodes)
+    result = evaluate_baseline(env_cfg, out, episodes=args.episodes, tracker_options=tracker_options)
     print(f"Jacobian IK baseline, {env_cfg.robot_name}, {args.mode} control, payload {env_cfg.resolved_payload_kg:g} kg:\n")
     _print_result(result, args.json)
     return 0
@@ -362,6 +375,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--joints", nargs="+", default=None, metavar="JOINT", help="with --robot FILE: the arm joints")
     p.add_argument("--home", nargs="+", type=float, default=None, metavar="Q", help="with --robot FILE: the home pose")
     p.add_argument("--path", default=None, help="track this path file (.csv/.npz) instead of the arm's default path")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="an env setting, e.g. --set setpoint_interpolation=cubic (repeatable)")
+    p.add_argument("--ik", action="append", default=[], metavar="KEY=VALUE",
+                   help="a Jacobian IK option: damping, gain, feedback (reference|measured), "
+                   "velocity_scheme (increment|resolved_rate); e.g. --ik damping=0.03")
     p.set_defaults(func=cmd_baseline)
 
     p = sub.add_parser("robot", help="load a user's arm (URDF/MJCF): joints, limits, reach, proposed PID gains, settling")

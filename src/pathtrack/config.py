@@ -222,11 +222,25 @@ class EnvConfig(_Strict):
         description="MuJoCo steps per PID update (physics_dt stays the PID's period; the torque is held between updates): "
         "refines the integration without changing the controller. Controller 'python' only.",
     )
+    integrator: Literal["euler", "implicitfast", "rk4"] | None = Field(
+        default=None,
+        description="MuJoCo's numerical integrator; None keeps the arm model's own (implicitfast for the shipped arms, the "
+        "paper's set-up). rk4: fourth order, about 4x the physics cost; converged at the default step where implicitfast's "
+        "first-order error still moves the two-link arm's figures by 3-6 %. See docs/physics.md.",
+    )
     setpoint_interpolation: Literal["none", "linear", "cubic"] = Field(
         default="none",
         description="Position mode: spread each position command over the control step as the PID's set-point "
         "(linear, or cubic Hermite C1 across steps, both with the set-point's rate fed forward), as robot drivers do; "
         "none (the paper's set-up) applies the whole increment at the first physics step. See docs/physics.md.",
+    )
+    velocity_ramp: Literal["none", "linear"] = Field(
+        default="none",
+        description="Velocity mode: ramp the velocity set-point from the previous command to the new one across the "
+        "control step (linear; an acceleration-limited command, as robot drivers' speed commands are), so that a new "
+        "command does not kick the D term; none (the paper's set-up) switches at the first physics step. Position "
+        "mode ignores it (setpoint_interpolation is its counterpart), so one setting can apply to a whole grid. "
+        "See docs/physics.md.",
     )
     derivative_on: Literal["error", "measurement"] = Field(
         default="error",

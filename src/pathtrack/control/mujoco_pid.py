@@ -8,6 +8,9 @@ MuJoCo wheel) with the arm's gains, its torque limit as ``forcerange`` and the i
 * velocity mode: ``ctrl`` is ``dq_ref`` and ``dyntype="integrator"`` integrates it into the
   set-point, an activation clamped to the joint range (``actrange``); the plugin takes the
   integrator's rate, ``dq_ref``, as the velocity set-point (feed-forward).
+* velocity mode with a ramped velocity set-point (``IncrementalReference(velocity_ramp='linear')``):
+  the activation is written at the first substep's set-point and the per-substep ``ctrl`` rows
+  are the ramp's rates, as for interpolated positions below.
 * position mode with an interpolated set-point (``IncrementalReference(interpolation=...)``):
   with ``setpoint_feedforward`` (derivative on the error) the actuator is an integrator as in
   velocity mode, its activation written at the first substep's set-point and its per-substep
@@ -237,7 +240,13 @@ class MujocoPID:
         set-point ran into a joint limit).
         """
         model, data = self.model, self.data
-        if self.velocity:
+        ramping = self.velocity and reference.ramping
+        if ramping:
+            # The reference planned the ramp's set-points (clamped, limits handled) and their rates.
+            data.act[self._setpoint] = reference.setpoint_rows[0]
+            self._control[0] = 0.0
+            self._control[0][:, self._ctrl] = reference.setpoint_rate_rows
+        elif self.velocity:
             self._stop_at_limits(reference, reference.q_ref)
             # One physics step ahead: see the module docstring.
             ahead = self._ahead
@@ -269,7 +278,10 @@ class MujocoPID:
         # Views for consecutive indices (the usual case), so these cost no copies.
         self.torques = sensors[:, self._torque_idx]
         self.velocities = states[:, self._qvel_idx]
-        if self.velocity:
+        if ramping:
+            reference.q_ref[:] = reference.setpoint_rows[-1]
+            reference.setpoint_dq[:] = reference.setpoint_rate_rows[-1]
+        elif self.velocity:
             # The set-point used at the last substep: the activation one substep before the end.
             reference.q_ref[:] = states[-2, self._setpoint_idx] if self.substeps > 1 else ahead
             self._stop_at_limits(reference, reference.q_ref)

@@ -32,6 +32,17 @@ velocity), so that an integrator of the feed-forward (MuJoCo's ``dyntype="integr
 :mod:`pathtrack.control.mujoco_pid`) passes exactly through the set-points. ``q_ref`` stays the
 commanded value (what trackers and observations read). In velocity mode the set-point already
 moves continuously (it integrates the velocity reference), so ``interpolation`` does not apply.
+
+**Velocity ramp** (velocity mode; ``velocity_ramp='linear'``). The paper's velocity mode switches
+the PID's velocity set-point to the new command at the first physics step: its D term
+(``Kd (dq_ref - dq)``) jumps by ``Kd * change`` every control step. With the ramp the velocity
+set-point goes from the previous command ``v0`` to the new ``v1`` in equal steps over the control
+step, ``f_j = v0 + (v1 - v0) (j + 1) / n`` (j = 0..n-1: it reaches ``v1`` at the last substep; an
+acceleration-limited speed command), and the position set-point integrates it from the anchor
+``q_a``: ``s_k = q_a + h * sum_{j<=k} f_j``. The feed-forward at substep k is the rate to the next
+set-point, ``f_(k+1)`` (at the last, ``v1``), as for interpolated positions, so that MuJoCo's
+integrator actuator passes through the same set-points. With a constant command this is exactly
+the paper's velocity mode.
 """
 
 from __future__ import annotations
@@ -44,6 +55,8 @@ __all__ = ["ControlMode", "IncrementalReference", "PAPER_MAX_INCREMENT"]
 
 #: How a position command is spread over the control step (see the module docstring).
 INTERPOLATIONS = ("none", "linear", "cubic")
+#: How a velocity command is spread over the control step (see the module docstring).
+VELOCITY_RAMPS = ("none", "linear")
 
 
 def interpolation_basis(kind: str, substeps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -85,10 +98,13 @@ class IncrementalReference:
         interpolation: str = "none",
         substeps: int = 1,
         control_dt: float = 1.0,
+        velocity_ramp: str = "none",
     ) -> None:
         self.mode = ControlMode(mode)
         if interpolation not in INTERPOLATIONS:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}, got {interpolation!r}")
+        if velocity_ramp not in VELOCITY_RAMPS:
+            raise ValueError(f"velocity_ramp must be one of {', '.join(VELOCITY_RAMPS)}, got {velocity_ramp!r}")
         if anchor not in ("measured", "reference"):
             raise ValueError(f"anchor must be 'measured' or 'reference', got {anchor!r}")
         self.anchor_to_measured = anchor == "measured"
@@ -104,17 +120,27 @@ class IncrementalReference:
         # references (the same arrays), so the paper's loop is unchanged.
         self.interpolating = interpolation != "none" and self.mode is ControlMode.POSITION
         self.interpolation = interpolation
-        if self.interpolating:
+        #: Velocity mode with the velocity set-point ramped across the control step.
+        self.ramping = velocity_ramp != "none" and self.mode is ControlMode.VELOCITY
+        if self.interpolating or self.ramping:
             if control_dt <= 0:
                 raise ValueError(f"control_dt must be positive, got {control_dt}")
             self.control_dt = float(control_dt)
-            self._a, self._b, self._da, self._db = interpolation_basis(interpolation, substeps)
-            n, dof = len(self._a), len(self.lower)
-            self.setpoint_rows = np.zeros((n, dof))  # s(t_k), k = 1..n
+            n, dof = int(substeps), len(self.lower)
+            if n < 1:
+                raise ValueError(f"substeps must be >= 1, got {substeps!r}")
+            self.setpoint_rows = np.zeros((n, dof))  # the set-point at each substep
             self.setpoint_rate_rows = np.zeros((n, dof))  # the feed-forward at each substep
+            self._substep = 0
+        if self.interpolating:
+            self._a, self._b, self._da, self._db = interpolation_basis(interpolation, substeps)
             self.segment_end_velocity = np.zeros(dof)
             self.setpoint_q, self.setpoint_dq = np.zeros(dof), np.zeros(dof)
-            self._substep = 0
+        elif self.ramping:
+            self._ramp = (np.arange(1, n + 1) / n)[:, None]  # (j + 1) / n
+            # The position set-point is q_ref itself (it integrates, as in the paper's velocity
+            # mode); only the velocity set-point is a separate, ramped value.
+            self.setpoint_q, self.setpoint_dq = self.q_ref, np.zeros(dof)
         else:
             self.setpoint_q, self.setpoint_dq = self.q_ref, self.dq_ref
 
@@ -123,6 +149,7 @@ class IncrementalReference:
         self.dq_ref[:] = 0.0
         if self.interpolating:
             self.segment_end_velocity[:] = 0.0
+        if self.interpolating or self.ramping:
             self.setpoint_rows[:] = q
             self.setpoint_rate_rows[:] = 0.0
             self.setpoint_q[:] = q
@@ -141,10 +168,45 @@ class IncrementalReference:
             if self.interpolating:
                 self._plan_segment(start)
         else:
+            if self.ramping:
+                previous = self.dq_ref.copy()
             increment += self.dq_ref
             np.minimum(np.maximum(increment, -self.velocity_limit, out=increment), self.velocity_limit, out=self.dq_ref)
             if self.anchor_to_measured and q_measured is not None:
                 np.minimum(np.maximum(q_measured, self.lower, out=self.q_ref), self.upper, out=self.q_ref)
+            if self.ramping:
+                self._plan_ramp(previous)
+
+    def _plan_ramp(self, v0: np.ndarray) -> None:
+        """The ramped velocity set-points of this control step from ``v0`` to ``dq_ref``, and their integral.
+
+        Row k holds the set-point the PID tracks at substep k (``setpoint_rows``) and its
+        feed-forward (``setpoint_rate_rows``) with ``rows[k+1] = clip(rows[k] + rates[k] h)``: the
+        recursion of MuJoCo's clamped integrator actuator. A set-point at a joint limit stops
+        there (its rate zeroed while it pushes outward) and the command pushing it outward is
+        zeroed for the next step, as :meth:`advance` does in the paper's velocity mode.
+        """
+        v1, n = self.dq_ref, len(self.setpoint_rows)
+        h = self.control_dt / n
+        f = v0 + (v1 - v0) * self._ramp  # (n, dof): the velocity set-point at substeps 0..n-1
+        rates = self.setpoint_rate_rows
+        rates[:-1] = f[1:]
+        rates[-1] = v1
+        rows = self.setpoint_rows
+        rows[0] = self.q_ref + f[0] * h
+        rows[1:] = rows[0] + np.cumsum(rates[:-1] * h, axis=0)
+        lower, upper = self.lower, self.upper
+        if (rows < lower).any() or (rows > upper).any():
+            # Rare: walk the clamped recursion row by row.
+            np.minimum(np.maximum(rows[0], lower), upper, out=rows[0])
+            for k in range(n):
+                r = rates[k]
+                r[(rows[k] <= lower) & (r < 0) | (rows[k] >= upper) & (r > 0)] = 0.0
+                if k + 1 < n:
+                    np.minimum(np.maximum(rows[k] + r * h, lower), upper, out=rows[k + 1])
+            last = rows[-1]
+            v1[(last <= lower) & (v1 < 0) | (last >= upper) & (v1 > 0)] = 0.0
+        self._substep = 0
 
     def _plan_segment(self, start: np.ndarray) -> None:
         """The set-points and feed-forward of this control step, from ``start`` to the new ``q_ref``."""
@@ -167,7 +229,8 @@ class IncrementalReference:
 
         With set-point interpolation (position mode) the PID's set-point moves to the next substep's.
         """
-        if self.interpolating:
+        if self.interpolating or self.ramping:
+            # Ramping: setpoint_q is q_ref, which thereby integrates the ramp.
             k = min(self._substep, len(self.setpoint_rows) - 1)
             self.setpoint_q[:] = self.setpoint_rows[k]
             self.setpoint_dq[:] = self.setpoint_rate_rows[k]

@@ -68,6 +68,13 @@ from pathtrack.robots.resolve import resolve_robot
 from pathtrack.robots.readout import ArmReadout
 from pathtrack.robots.obstacle_slots import ObstacleSlots
 
+#: ``env.integrator`` -> MuJoCo's integrator.
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+
 
 class PathTrackingEnv(gym.Env):
     """Make a robot arm's end point follow a desired path by moving its joint references."""
@@ -132,6 +139,8 @@ class PathTrackingEnv(gym.Env):
         if cfg.integrator_steps > 1:
             self.integration_dt = cfg.physics_dt / cfg.integrator_steps
             self.model.opt.timestep = self.integration_dt
+        if cfg.integrator is not None:
+            self.model.opt.integrator = INTEGRATORS[cfg.integrator]
         self.data = mujoco.MjData(self.model)
         #: The arm's addresses in the model and the read-outs built on them (joints, end point, Jacobian).
         self.readout = ArmReadout(self.model, self.robot)
@@ -156,6 +165,7 @@ class PathTrackingEnv(gym.Env):
             self.robot.velocity_limit,
             anchor=cfg.velocity_anchor,
             interpolation=cfg.setpoint_interpolation,
+            velocity_ramp=cfg.velocity_ramp,
             substeps=self.substeps,
             control_dt=self.control_dt,
         )

@@ -61,6 +61,41 @@ INFO_KEYS = (
 )
 
 
+#: The observation terms :meth:`PathTrackingVectorEnv._observations` computes on (N, ...) rows.
+BATCHED_OBSERVATION_TERMS = (
+    "joint_pos", "joint_vel", "ee_pos", "target_pos", "target_delta", "joint_pos_ref", "joint_vel_ref",
+)
+
+#: EnvConfig options the batched step does not implement, with the value it does implement. Each
+#: acts inside ``PathTrackingEnv.step`` (or a wrapper that ``make_env`` adds), which the batched
+#: step replaces: left unchecked, the batch would silently run the paper's default instead.
+_UNBATCHED_OPTIONS = {
+    "setpoint_interpolation": "none",  # position mode only (velocity mode ignores it)
+    "velocity_ramp": "none",  # velocity mode only (position mode ignores it)
+    "derivative_on": "error",
+    "energy_rule": "end_of_step",
+    "reward_action_rate_weight": 0.0,
+    "reward_torque_weight": 0.0,
+    "reward_power_weight": 0.0,
+    "action_mode": "direct",
+}
+
+
+def _refuse_unbatched_options(cfg: EnvConfig) -> None:
+    """A clear error, before anything is built, for options the batched physics would ignore."""
+    ignored = "velocity_ramp" if cfg.control_mode is ControlMode.POSITION else "setpoint_interpolation"
+    differing = [f"env.{key} = {getattr(cfg, key)!r} (batched: {value!r})" for key, value in _UNBATCHED_OPTIONS.items()
+                 if key != ignored and getattr(cfg, key) != value]
+    if cfg.randomization.enabled:
+        differing.append("env.randomization.enabled = True (batched: False)")
+    if differing:
+        raise ConfigError(
+            "the batched vector environment does not implement " + "; ".join(differing)
+            + ". Use those settings' batched values, or make_vector_env with env.controller 'python' "
+            "(the single environments stepped in turn)"
+        )
+
+
 def _resolve_config(config: EnvConfig | dict | None, overrides: dict) -> EnvConfig:
     if isinstance(config, EnvConfig):
         return validate(EnvConfig, config.model_dump() | overrides, "env config") if overrides else config
@@ -96,6 +131,7 @@ class PathTrackingVectorEnv(VectorEnv):
             )
         if int(num_envs) < 1:
             raise ConfigError(f"num_envs must be >= 1, got {num_envs}")
+        _refuse_unbatched_options(cfg)
         self.config = cfg
         self.num_envs = int(num_envs)
         self.envs: list[PathTrackingEnv] = [make_env(cfg) for _ in range(self.num_envs)]
@@ -118,6 +154,12 @@ class PathTrackingVectorEnv(VectorEnv):
         self.velocity_limit = first.reference.velocity_limit
         self.discrete_table = first.discrete_table
         self.observation_terms = first.observation_terms
+        unbatched = [t for t in self.observation_terms if t not in BATCHED_OBSERVATION_TERMS]
+        if unbatched:
+            raise ConfigError(
+                f"env.observation_terms: {', '.join(map(repr, unbatched))} have no batched version in "
+                f"PathTrackingVectorEnv (batched: {', '.join(BATCHED_OBSERVATION_TERMS)}); use env.controller 'python'"
+            )
         self.interval = first.interval
         self._reward_fn = first._reward_fn
         self._one_metre_off = min(self._reward_fn(np.zeros(1), np.ones(1)), 0.0)

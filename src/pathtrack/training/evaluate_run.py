@@ -82,12 +82,23 @@ def evaluate_policy(
     return PolicyEvaluation(policy_file, env_cfg, env, episodes, seed, summary, first)
 
 
-def evaluate_baseline(env_cfg: EnvConfig, out_dir: str | Path | None = None, episodes: int = 1, seed: int = 0) -> dict:
-    """The Jacobian baseline alone on one environment configuration (works before any training)."""
+def evaluate_baseline(
+    env_cfg: EnvConfig, out_dir: str | Path | None = None, episodes: int = 1, seed: int = 0, tracker_options: dict | None = None
+) -> dict:
+    """The Jacobian baseline alone on one environment configuration (works before any training).
+
+    ``tracker_options``: :class:`JacobianIKTracker` keyword arguments (damping, gain, feedback, velocity_scheme).
+    """
     check_evaluation_settings(episodes, seed)
+    try:
+        tracker = JacobianIKTracker(**(tracker_options or {}))
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"Jacobian IK options {tracker_options}: {err}") from None
     env = make_env(env_cfg)
-    summary, first = compare(env, {"jacobian_ik": JacobianIKTracker()}, episodes=episodes, seed=seed)
+    summary, first = compare(env, {"jacobian_ik": tracker}, episodes=episodes, seed=seed)
     result = {"env": env_cfg.model_dump(mode="json"), "episodes": episodes, "seed": seed, "metrics": summary}
+    if tracker_options:
+        result["jacobian_ik_options"] = dict(tracker_options)
     if out_dir is not None:
         out = Path(out_dir)
         write_json(out / "baseline.json", result)
