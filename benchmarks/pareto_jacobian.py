@@ -9,7 +9,8 @@ Knobs: ``gain`` (the share of each step's IK correction sent, 0.25-1) and ``damp
 lambda, 0.01-0.1), UR5 default path, both command modes. Each point is one deterministic
 episode; the front is the set of points no other point beats on both axes. Learned trackers'
 points can be added from a reproduction store (``--learned-store results/quick+...``: every
-cell's policy evaluated at 0.5 kg) or a JSON list (``--learned POINTS.json``).
+cell's policy evaluated at 0.5 kg; repeatable, one marker per store) or a JSON list
+(``--learned POINTS.json``).
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ def learned_points(store: Path) -> list[dict]:
     for record in sorted(store.glob("runs/ur5/*/*/seed*/evaluations/payload_0.5kg.json")):
         metrics = json.loads(record.read_text())["metrics"]["policy"]
         cell = record.parents[2]
-        points.append({"cell": f"{cell.parent.name}/{cell.name}"} | {
+        points.append({"store": store.name, "cell": f"{cell.parent.name}/{cell.name}", "seed": record.parents[1].name} | {
             k: metrics[k]["mean"] for k in ("mean_tracking_error", "energy_abs", "smoothness", "final_distance")
         })
     return points
@@ -77,10 +78,12 @@ def plot(rows: list[dict], learned: list[dict], path: Path, title: str) -> None:
             ax.scatter(xs, ys, s=18, color=colour, alpha=0.6, label=f"Jacobian IK, {mode}")
             best = sorted(pts[i] for i in front(pts))
             ax.plot(*zip(*best), color=colour, lw=1)
-        for r in learned:
-            ax.scatter(r["mean_tracking_error"], r[key], marker="*", s=90, color="k")
-        if learned:
-            ax.scatter([], [], marker="*", s=90, color="k", label="learned (SAC)")
+        stores = list(dict.fromkeys(r.get("store", "learned") for r in learned))
+        for store, (marker, colour) in zip(stores, [("*", "k"), ("P", "tab:red"), ("X", "tab:green"), ("D", "tab:purple")]):
+            for r in learned:
+                if r.get("store", "learned") == store:
+                    ax.scatter(r["mean_tracking_error"], r[key], marker=marker, s=80, color=colour)
+            ax.scatter([], [], marker=marker, s=80, color=colour, label=f"learned (SAC): {store}")
         ax.set_xscale("log")
         ax.set_xlabel("mean tracking error (m)")
         ax.set_ylabel(label)
@@ -98,15 +101,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="env config override")
     parser.add_argument("--out", default="pareto_jacobian", help="output stem: STEM.json and STEM.png")
     parser.add_argument("--learned", help="JSON list of learned points: {mean_tracking_error, energy_abs, smoothness}")
-    parser.add_argument("--learned-store", help="a reproduction store: its UR5 cells' policies at 0.5 kg")
+    parser.add_argument("--learned-store", action="append", default=[],
+                        help="a reproduction store: its UR5 cells' policies at 0.5 kg (repeatable; one marker per store)")
     args = parser.parse_args(argv)
     overrides = apply_overrides({}, args.set)
     print("| mode | gain | damping | avg error (m) | smoothness (rad) | energy abs (J) |")
     print("|---|---:|---:|---:|---:|---:|")
     rows = sweep(args.robot, overrides)
     learned = json.loads(Path(args.learned).read_text()) if args.learned else []
-    if args.learned_store:
-        learned += learned_points(Path(args.learned_store))
+    for store in args.learned_store:
+        learned += learned_points(Path(store))
+    if learned:
+        print("\n| learned: store | cell | seed | avg error (m) | smoothness (rad) | energy abs (J) |")
+        print("|---|---|---|---:|---:|---:|")
+        for r in learned:
+            print(f"| {r.get('store', '-')} | {r.get('cell', '-')} | {r.get('seed', '-')} | {r['mean_tracking_error']:.4f} "
+                  f"| {r['smoothness']:.4f} | {r['energy_abs']:.1f} |")
     stem = Path(args.out)
     write_json(stem.with_suffix(".json"), {"robot": args.robot, "overrides": overrides, "jacobian": rows, "learned": learned})
     title = f"{args.robot}: error vs energy and smoothness" + (f" ({', '.join(args.set)})" if args.set else " (paper set-up)")
