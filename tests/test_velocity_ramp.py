@@ -163,3 +163,12 @@ def test_the_batched_vector_env_refuses_the_options_it_does_not_implement():
     # An option the other mode ignores is not a reason to refuse.
     PathTrackingVectorEnv({"robot": "ur5", "controller": "mujoco", "control_mode": "velocity",
                            "setpoint_interpolation": "cubic"}, num_envs=2)
+
+
+def test_control_step_jitter_works_with_a_refined_integrator():
+    # set_substeps (control-step jitter of the randomisation) must keep one row per MuJoCo step.
+    env = PathTrackingEnv(robot="two_link", control_mode="velocity", integrator_steps=2, max_episode_steps=5)
+    env.reset(seed=0)
+    env.set_substeps(12)
+    env.step(np.zeros(2))
+    assert env.last_physics.torques.shape == (24, 2)

@@ -132,8 +132,9 @@ class PythonPIDLoop:
             raise ValueError(f"substeps must be >= 1, got {substeps}")
         self.substeps = int(substeps)
         dof = self._torques.shape[1]
-        self._torques = np.zeros((self.substeps, dof))
-        self._velocities = np.zeros((self.substeps, dof))
+        # One row per MuJoCo step, as in __init__.
+        self._torques = np.zeros((self.substeps * self.integrator_steps, dof))
+        self._velocities = np.zeros((self.substeps * self.integrator_steps, dof))
 
     def reset(self, q0: np.ndarray) -> None:
         self.pid.reset(q0)
