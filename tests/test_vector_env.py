@@ -226,3 +226,17 @@ def test_bit_identical_when_every_episode_draws_its_own_path_length_and_obstacle
         assert len(lengths) > 1  # episodes of different lengths went through the batch
     finally:
         unregister_path_sampler("test_vector_segments")
+
+
+def test_bit_identical_with_the_general_tracking_observation_on_sampled_paths():
+    # The any-path trackers' observation (look-ahead window, path velocity, previous action; base and
+    # end-effector frames) on the any_path_v1 distribution: paths of different shapes and lengths per env.
+    terms = ["joint_pos", "joint_vel", "joint_vel_ref", "target_delta", "path_window", "path_window_ee",
+             "path_velocity", "path_velocity_ee", "prev_action"]
+    config = {"controller": "mujoco", "robot": "ur5", "control_mode": "velocity", "observation_terms": terms,
+              "path": {"kind": "sampler", "sampler": "lines_v1"}, "max_episode_steps": 12}
+    seen = 0
+    for out, single in run_side_by_side(config, seeds=[5, 6], steps=30):
+        assert_same(out, single)
+        seen += 1
+    assert seen == 30

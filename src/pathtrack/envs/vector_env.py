@@ -42,6 +42,7 @@ from gymnasium.vector.utils import batch_space
 from pathtrack.config import ConfigError, EnvConfig, validate
 from pathtrack.control.batched_pid import BatchedMujocoPID
 from pathtrack.control.references import ControlMode
+from pathtrack.envs import observations
 from pathtrack.envs.factory import make_env
 from pathtrack.envs.rewards import terminal_bonus
 from pathtrack.envs.tracking_env import PathTrackingEnv
@@ -64,6 +65,7 @@ INFO_KEYS = (
 #: The observation terms :meth:`PathTrackingVectorEnv._observations` computes on (N, ...) rows.
 BATCHED_OBSERVATION_TERMS = (
     "joint_pos", "joint_vel", "ee_pos", "target_pos", "target_delta", "joint_pos_ref", "joint_vel_ref",
+    "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action",
 )
 
 #: EnvConfig options the batched step does not implement, with the value it does implement. Each
@@ -172,6 +174,8 @@ class PathTrackingVectorEnv(VectorEnv):
         n = self.num_envs
         self.q_ref = np.zeros((n, self.dof))
         self.dq_ref = np.zeros((n, self.dof))
+        self.last_action = np.zeros((n, self.dof))  # the applied (clipped) command: observation term prev_action
+        self.control_dt = first.control_dt
         self.step_count = np.zeros(n, dtype=np.int64)
         self.energy = np.zeros(n)
         self.energy_abs = np.zeros(n)
@@ -225,7 +229,9 @@ class PathTrackingVectorEnv(VectorEnv):
         return a
 
     def _apply(self, action: np.ndarray) -> None:
-        increment = self.max_increment * np.minimum(np.maximum(action, -1.0), 1.0)
+        applied = np.minimum(np.maximum(action, -1.0), 1.0)
+        self.last_action[:] = applied
+        increment = self.max_increment * applied
         if self.position_mode:
             increment += self.q_ref
             np.minimum(np.maximum(increment, self.lower, out=increment), self.upper, out=self.q_ref)
@@ -315,6 +321,18 @@ class PathTrackingVectorEnv(VectorEnv):
                 parts.append(self.q_ref)
             elif term == "joint_vel_ref":
                 parts.append(self.dq_ref)
+            elif term in ("path_window", "path_window_ee"):
+                window = self._window_points(position)
+                if term == "path_window_ee":
+                    window = self._to_ee_frame(window)
+                parts.append(scale * window.reshape(len(window), -1))
+            elif term in ("path_velocity", "path_velocity_ee"):
+                velocity = self._path_velocities()
+                if term == "path_velocity_ee":
+                    velocity = self._to_ee_frame(velocity[:, None, :])[:, 0]
+                parts.append(scale * velocity)
+            elif term == "prev_action":
+                parts.append(self.last_action)
             else:  # the single env validated the names; a term added there must be added here
                 raise ConfigError(f"env.observation_terms: {term!r} has no batched version in PathTrackingVectorEnv")
         obs = np.concatenate(parts, axis=1)
@@ -325,6 +343,25 @@ class PathTrackingVectorEnv(VectorEnv):
                 noise[i] = self.envs[i].np_random.standard_normal(obs.shape[1])
             obs = obs + self.config.noise_scale * noise
         return obs.astype(np.float32)
+
+    # The general-tracking terms of pathtrack.envs.observations, per environment with the same
+    # operations as the single env's (each environment may follow its own path).
+    def _window_points(self, position: np.ndarray) -> np.ndarray:
+        offsets = np.asarray(observations.PATH_WINDOW_OFFSETS, dtype=float)
+        return np.stack([p.targets_at(int(t) + offsets) - x for p, t, x in zip(self._paths, self.step_count, position)])
+
+    def _path_velocities(self) -> np.ndarray:
+        dt = self.control_dt
+        return np.stack([(p.target_at(int(t) + 1) - p.target_at(int(t))) / dt for p, t in zip(self._paths, self.step_count)])
+
+    def _to_ee_frame(self, vectors: np.ndarray) -> np.ndarray:
+        """(N, K, d) world-frame vectors in each end-effector site's frame (as observations._to_ee_frame)."""
+        d = vectors.shape[-1]
+        out = np.empty_like(vectors)
+        for i, data in enumerate(self._kin_data):
+            rotation = data.site_xmat[self._site_id].reshape(3, 3)
+            out[i] = vectors[i] @ rotation[:d, :d]
+        return out
 
     def _forward_kinematics(self) -> None:
         # The single env runs mj_kinematics on its own data after the physics; the end point only
@@ -365,6 +402,7 @@ class PathTrackingVectorEnv(VectorEnv):
         self.physics.load(i, env.data)
         self.q_ref[i] = env.reference.q_ref
         self.dq_ref[i] = env.reference.dq_ref
+        self.last_action[i] = env.last_action
         self.step_count[i] = 0
         self.energy[i] = 0.0
         self.energy_abs[i] = 0.0
