@@ -1,0 +1,127 @@
+"""What bounds SAC training here: the cost of one gradient step against its arithmetic, and the floor it sets.
+
+    python benchmarks/update_cost.py [--config ur5_velocity] [--batches 32 64 128 256 512] [--updates 200]
+                                     [--cells 75] [--steps 60000] [--workers 2] [--json out.json]
+
+The fast backend's gradient step (``FastSAC.update``: actor on obs and next_obs, twin target
+critics, twin critics forward and backward, the actor through the critics, three Adam steps,
+Polyak averaging) is timed at several batch sizes on one thread, after a warm-up that fills the
+replay buffer. Its arithmetic is counted from the network sizes (a dense layer of n_in x n_out on
+a batch of B costs 2 B n_in n_out FLOPs forward; backward with weight gradients twice that,
+input gradients only once that), so the achieved GFLOP/s can be set beside a plain matrix product
+of the networks' widest layer on the same batch (``torch.mm``, same process, same thread): the
+reference for what this core does on these shapes. If the step's time grows in proportion to the
+batch and its GFLOP/s approaches the matmul's, the step is bound by arithmetic, not by Python or
+framework overhead, and the only ways to train faster are fewer updates (a lower update-to-data
+ratio) or other hardware.
+
+The floor: ``--cells`` SAC runs of ``--steps`` steps at UTD 1 on ``--workers`` cores need at least
+``cells * steps * t_update(batch 128) / workers`` seconds of gradient steps alone (75 = the paper
+budget's 25 SAC cells x 3 seeds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+
+import torch
+
+from pathtrack.config import load_run_config
+from pathtrack.training.trainer import build_algorithm, make_training_env
+
+
+def dense_flops(batch: int, sizes: list[int], backward: str | None) -> float:
+    """FLOPs of an MLP with layer widths ``sizes`` on ``batch`` rows: forward, plus 'weights' or 'inputs' backward."""
+    forward = sum(2.0 * batch * a * b for a, b in zip(sizes[:-1], sizes[1:]))
+    return forward * {None: 1.0, "weights": 3.0, "inputs": 2.0}[backward]
+
+
+def update_flops(batch: int, obs_dim: int, act_dim: int, hidden: list[int]) -> float:
+    """The arithmetic of one FastSAC.update (dense layers only; activations, Adam and Polyak are O(params))."""
+    actor = [obs_dim, *hidden, 2 * act_dim]
+    critic = [obs_dim + act_dim, *hidden, 1]
+    return (
+        dense_flops(2 * batch, actor, None)  # the actor on obs and next_obs (one pass)
+        + 2 * dense_flops(batch, critic, None)  # twin target critics on (next_obs, next_a)
+        + 2 * dense_flops(batch, critic, "weights")  # twin critics, forward and backward
+        + 2 * dense_flops(batch, critic, "inputs")  # the critics at (obs, a_pi), gradient to the action
+        + dense_flops(batch, actor, "weights") - dense_flops(batch, actor, None)  # the actor's backward
+    )
+
+
+def time_updates(model, batch: int, updates: int) -> float:
+    model.hyper["batch_size"] = batch
+    model.update()  # first call at this size: allocations
+    start = time.perf_counter()
+    for _ in range(updates):
+        model.update()
+    return (time.perf_counter() - start) / updates
+
+
+def time_matmul(batch: int, width: int, repeats: int) -> float:
+    a, w = torch.randn(batch, width), torch.randn(width, width)
+    torch.mm(a, w)
+    start = time.perf_counter()
+    for _ in range(repeats):
+        torch.mm(a, w)
+    return (time.perf_counter() - start) / repeats
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--config", default="ur5_velocity")
+    parser.add_argument("--batches", type=int, nargs="+", default=[32, 64, 128, 256, 512])
+    parser.add_argument("--updates", type=int, default=200)
+    parser.add_argument("--repeats", type=int, default=3, help="alternating passes over the batch sizes (median)")
+    parser.add_argument("--cells", type=int, default=75, help="SAC runs for the floor (paper budget: 25 cells x 3 seeds)")
+    parser.add_argument("--steps", type=int, default=60_000, help="env steps per run (UTD 1: as many updates)")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", metavar="FILE")
+    args = parser.parse_args(argv)
+
+    torch.set_num_threads(1)
+    config = load_run_config(args.config, ["train.backend=fast", "sac.learning_starts=1000", "train.seed=0"])
+    env = make_training_env(config)
+    model = build_algorithm(config, env)
+    model.learn(env, 1000)  # random warm-up: fills the replay buffer
+    hidden = list(config.sac.hidden_sizes)
+    obs_dim, act_dim = model.obs_dim, model.act_dim
+    width = max(hidden)
+
+    samples: dict[int, list[float]] = {b: [] for b in args.batches}
+    matmul: dict[int, list[float]] = {b: [] for b in args.batches}
+    for _ in range(args.repeats):
+        for b in args.batches:
+            samples[b].append(time_updates(model, b, args.updates))
+            matmul[b].append(time_matmul(b, width, 20 * args.updates))
+    rows = []
+    print(f"machine: {platform.machine()}, torch {torch.__version__}, 1 thread; {args.config}: obs {obs_dim}, "
+          f"act {act_dim}, hidden {hidden}; median of {args.repeats}")
+    print("| batch | update (ms) | ms per sample | MFLOP per update | GFLOP/s | matmul B x {w} @ {w} x {w}: GFLOP/s | update / matmul efficiency |"
+          .format(w=width))
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    for b in args.batches:
+        t = statistics.median(samples[b])
+        flops = update_flops(b, obs_dim, act_dim, hidden)
+        mm = 2.0 * b * width * width / statistics.median(matmul[b])
+        row = {"batch": b, "update_s": t, "mflop": flops / 1e6, "gflops": flops / t / 1e9, "matmul_gflops": mm / 1e9}
+        rows.append(row)
+        print(f"| {b} | {1e3 * t:.2f} | {1e3 * t / b:.4f} | {flops / 1e6:.0f} | {row['gflops']:.1f} | {mm / 1e9:.1f} "
+              f"| {row['gflops'] / row['matmul_gflops']:.2f} |")
+    ref = next((r for r in rows if r["batch"] == config.sac.batch_size), rows[len(rows) // 2])
+    floor = args.cells * args.steps * ref["update_s"] / args.workers
+    print(f"\nFloor at batch {ref['batch']}, UTD 1: {args.cells} runs x {args.steps} updates x {1e3 * ref['update_s']:.2f} ms "
+          f"/ {args.workers} workers = {floor / 60:.0f} min of gradient steps alone.")
+    if args.json:
+        from pathtrack.storage import write_json
+
+        write_json(args.json, {"config": args.config, "rows": rows, "floor_s": floor, "cells": args.cells,
+                               "steps": args.steps, "workers": args.workers})
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
