@@ -19,6 +19,9 @@ differs in the third digit from ``Episode.metrics()``, which includes it).
 Deterministic (no learning); ``--set KEY=VALUE`` overrides an env config field for every case,
 ``--ik ROBOT:KEY=VALUE`` a :class:`~pathtrack.baselines.JacobianIKTracker` option for one arm
 (``--ik two_link:damping=0.03``: see docs/physics.md, "The two-link arm's position-mode baseline").
+With ``--convergence`` the last line says how many envs pass (integrator halving moves error,
+smoothness and absolute work by less than ``--tolerance``) and the exit status is 1 if one fails:
+``--set integrator=rk4`` passes all six.
 """
 
 from __future__ import annotations
@@ -84,6 +87,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--convergence", action="store_true", help="also run at half the physics step")
     parser.add_argument("--json", metavar="FILE", help="write the figures as JSON")
     parser.add_argument("--robot", action="append", help="only these arms")
+    parser.add_argument("--tolerance", type=float, default=0.03,
+                        help="with --convergence: the largest relative move of error, smoothness and absolute work "
+                        "under integrator halving that passes (default 0.03); the exit status is 1 if an env fails")
     parser.add_argument("--ik", action="append", default=[], metavar="ROBOT:KEY=VALUE",
                         help="a JacobianIKTracker option for one arm, e.g. two_link:damping=0.03")
     args = parser.parse_args(argv)
@@ -134,9 +140,20 @@ def main(argv: list[str] | None = None) -> int:
                 f"| {100 * m['energy_abs']:.2f} % | {100 * m['work_abs_midpoint']:.2f} % | {100 * m['energy']:.1f} % "
                 f"| {100 * m['work_midpoint']:.2f} % |"
             )
+    failed = []
+    if moves:
+        judged = [m for m in moves if m["halving"] == "integrator"]
+        for m in judged:
+            worst = max(m["mean_tracking_error"], m["smoothness"], m["work_abs_midpoint"])
+            m["passes"] = worst < args.tolerance
+            if not m["passes"]:
+                failed.append(f"{m['robot']} {m['mode']} ({100 * worst:.2f} %)")
+        print(f"\nConvergence in MuJoCo's step (integrator halving; error, smoothness, absolute work < "
+              f"{100 * args.tolerance:g} %): {len(judged) - len(failed)} of {len(judged)} envs pass"
+              + (f"; failing: {', '.join(failed)}" if failed else ""))
     if args.json:
         write_json(args.json, {"overrides": overrides, "tracker_options": tracker_options, "cases": rows, "convergence": moves})
-    return 0
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
