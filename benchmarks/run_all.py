@@ -9,7 +9,8 @@ time-to-accuracy run (3 seeds, up to 100k steps, SB3 with the paper's settings a
 LayerNorm critics and 8 batched envs: hours); by default it runs a reduced one (one seed, 6000 steps:
 a check that it runs, not a time to accuracy). ``vector_env_throughput`` reports the batched env
 steps/s against N beside the default single env; ``training_throughput`` SB3, the fast backend and
-their N-env variants side by side.
+their N-env variants side by side; ``update_cost`` the gradient step against its arithmetic (what
+bounds training at UTD 1).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ QUICK = [
         ["--steps", "600", "--updates", "200", "--warmup", "500", "--repeats", "1", "--threads", "1",
          "--variants", "sb3", "fast", "fast-ln", "fast-ln-n8", "sb3-n8"],
     ),  # fmt: skip
+    ("update_cost", ["--updates", "100", "--repeats", "2"]),
     ("action_latency", []),
     ("train_memory", []),
     ("runner_scaling", []),
