@@ -69,6 +69,13 @@ def learned_points(store: Path) -> list[dict]:
     return points
 
 
+def store_labels(stores: list[str]) -> dict[str, str]:
+    """Short legend labels: each store's settings beyond those all the stores share ('the paper's reward' if none)."""
+    parts = {s: s.split("+")[1:] for s in stores}
+    shared = set.intersection(*(set(p) for p in parts.values())) if len(stores) > 1 else set()
+    return {s: ", ".join(p for p in parts[s] if p not in shared) or "the paper's reward" for s in stores}
+
+
 def plot(rows: list[dict], learned: list[dict], path: Path, title: str) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, key, label in ((axes[0], "energy_abs", "absolute energy (J)"), (axes[1], "smoothness", "smoothness (rad, lower = smoother)")):
@@ -79,18 +86,20 @@ def plot(rows: list[dict], learned: list[dict], path: Path, title: str) -> None:
             best = sorted(pts[i] for i in front(pts))
             ax.plot(*zip(*best), color=colour, lw=1)
         stores = list(dict.fromkeys(r.get("store", "learned") for r in learned))
+        labels = store_labels(stores)
         for store, (marker, colour) in zip(stores, [("*", "k"), ("P", "tab:red"), ("X", "tab:green"), ("D", "tab:purple")]):
             for r in learned:
                 if r.get("store", "learned") == store:
                     ax.scatter(r["mean_tracking_error"], r[key], marker=marker, s=80, color=colour)
-            ax.scatter([], [], marker=marker, s=80, color=colour, label=f"learned (SAC): {store}")
+            ax.scatter([], [], marker=marker, s=80, color=colour, label=f"learned (SAC), {labels[store]}")
         ax.set_xscale("log")
         ax.set_xlabel("mean tracking error (m)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, fontsize=8, loc="lower center", ncol=2, frameon=False)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.12, 1, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
