@@ -195,6 +195,8 @@ def test_baseline_takes_env_settings_and_ik_options_and_saves_them(tmp_path, cap
     argv = ["baseline", "--robot", "two_link", "--mode", "position", "--set", "setpoint_interpolation=cubic",
             "--ik", "damping=0.03", "--out", str(out), "--json"]
     assert main(argv) == 0
+    printed = json.loads(capsys.readouterr().out)  # --json: stdout is the JSON alone
+    assert printed["metrics"]["jacobian_ik"]["mean_tracking_error"]["mean"] < 0.01
     saved = json.loads((out / "baseline.json").read_text())
     assert saved["env"]["setpoint_interpolation"] == "cubic" and saved["jacobian_ik_options"] == {"damping": 0.03}
     assert saved["metrics"]["jacobian_ik"]["mean_tracking_error"]["mean"] < 0.01

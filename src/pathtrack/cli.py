@@ -101,7 +101,9 @@ def cmd_demo(args) -> int:
     result = train(config, run_dir, show_progress=not args.quiet)
     print(f"trained {result.steps} steps in {result.wall_time_s:.1f} s", file=sys.stderr)
     evaluation = evaluate_run(run_dir, episodes=1)
-    print(f"\n{config.env.robot.upper()} path tracking, learned policy vs Jacobian IK on the same path:\n")
+    # With --json, stdout carries the JSON alone (titles go to stderr), so it can be piped to a parser.
+    print(f"\n{config.env.robot.upper()} path tracking, learned policy vs Jacobian IK on the same path:\n",
+          file=sys.stderr if args.json else sys.stdout)
     _print_result(evaluation, args.json)
     return 0
 
@@ -131,7 +133,8 @@ def cmd_baseline(args) -> int:
         Path("runs") / f"baseline-{env_cfg.robot_name}-{args.mode}-{_timestamp()}"
     )
     result = evaluate_baseline(env_cfg, out, episodes=args.episodes, tracker_options=tracker_options)
-    print(f"Jacobian IK baseline, {env_cfg.robot_name}, {args.mode} control, payload {env_cfg.resolved_payload_kg:g} kg:\n")
+    print(f"Jacobian IK baseline, {env_cfg.robot_name}, {args.mode} control, payload {env_cfg.resolved_payload_kg:g} kg:\n",
+          file=sys.stderr if args.json else sys.stdout)
     _print_result(result, args.json)
     return 0
 
