@@ -113,10 +113,8 @@ IK_OPTIONS = {"damping": float, "gain": float, "feedback": str, "velocity_scheme
 
 
 def cmd_baseline(args) -> int:
-    from pathtrack.config import EnvConfig, validate
+    from pathtrack.config import ConfigError, EnvConfig, apply_overrides, validate
     from pathtrack.training import evaluate_baseline
-
-    from pathtrack.config import ConfigError, apply_overrides
 
     settings = {"robot": _robot_value(args), "control_mode": args.mode, "payload_kg": args.payload, "interval": args.interval}
     if args.path:

@@ -57,23 +57,37 @@ def joint_vel_ref(env: PathTrackingEnv) -> np.ndarray:
 PATH_WINDOW_OFFSETS = (1, 2, 4, 8, 16)
 
 
-def _window_points(env: PathTrackingEnv) -> np.ndarray:
+# Pure functions of (path, step, state): the single env's terms below and the batched env's rows
+# (pathtrack.envs.vector_env) both call them, so the two stay the same operations.
+def window_points(path, step: int, end_point: np.ndarray) -> np.ndarray:
     """P*[t + k] - p for k in :data:`PATH_WINDOW_OFFSETS` (past the path's end: its last point), (K, d)."""
-    steps = env.step_count + np.asarray(PATH_WINDOW_OFFSETS, dtype=float)
-    return env.path.targets_at(steps) - env.end_point()
+    steps = step + np.asarray(PATH_WINDOW_OFFSETS, dtype=float)
+    return path.targets_at(steps) - end_point
+
+
+def path_velocity_at(path, step: int, control_dt: float) -> np.ndarray:
+    """(P*[t + 1] - P*[t]) / control_dt: how fast the desired point moves over the coming step (m/s)."""
+    return (path.target_at(step + 1) - path.target_at(step)) / control_dt
+
+
+def in_frame(site_xmat: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """World-frame vectors (..., d) expressed in a site's frame (its ``site_xmat``; planar arms: its xy-rotation)."""
+    rotation = site_xmat.reshape(3, 3)
+    d = vectors.shape[-1]
+    return vectors @ rotation[:d, :d]  # row vectors: v @ R = (R^T v^T)^T
+
+
+def _window_points(env: PathTrackingEnv) -> np.ndarray:
+    return window_points(env.path, env.step_count, env.end_point())
 
 
 def _path_velocity(env: PathTrackingEnv) -> np.ndarray:
-    """(P*[t + 1] - P*[t]) / control_dt: how fast the desired point moves over the coming step (m/s)."""
-    t = env.step_count
-    return (env.path.target_at(t + 1) - env.path.target_at(t)) / env.control_dt
+    return path_velocity_at(env.path, env.step_count, env.control_dt)
 
 
 def _to_ee_frame(env: PathTrackingEnv, vectors: np.ndarray) -> np.ndarray:
-    """World-frame vectors (..., d) expressed in the end-effector site's frame (planar arms: its xy-rotation)."""
-    rotation = env.data.site_xmat[env.readout.site_id].reshape(3, 3)
-    d = vectors.shape[-1]
-    return vectors @ rotation[:d, :d]  # row vectors: v @ R = (R^T v^T)^T
+    """World-frame vectors (..., d) expressed in the end-effector site's frame."""
+    return in_frame(env.data.site_xmat[env.readout.site_id], vectors)
 
 
 def path_window(env: PathTrackingEnv) -> np.ndarray:

@@ -331,10 +331,8 @@ class PathTrackingVectorEnv(VectorEnv):
                 if term == "path_velocity_ee":
                     velocity = self._to_ee_frame(velocity[:, None, :])[:, 0]
                 parts.append(scale * velocity)
-            elif term == "prev_action":
+            else:  # "prev_action": __init__ refused every term not in BATCHED_OBSERVATION_TERMS
                 parts.append(self.last_action)
-            else:  # the single env validated the names; a term added there must be added here
-                raise ConfigError(f"env.observation_terms: {term!r} has no batched version in PathTrackingVectorEnv")
         obs = np.concatenate(parts, axis=1)
         if self.config.observation_noise:
             # A diverged step returns zeros without drawing noise, as the single env does.
@@ -344,24 +342,17 @@ class PathTrackingVectorEnv(VectorEnv):
             obs = obs + self.config.noise_scale * noise
         return obs.astype(np.float32)
 
-    # The general-tracking terms of pathtrack.envs.observations, per environment with the same
-    # operations as the single env's (each environment may follow its own path).
+    # The general-tracking terms, per environment through the single env's own functions (each
+    # environment may follow its own path).
     def _window_points(self, position: np.ndarray) -> np.ndarray:
-        offsets = np.asarray(observations.PATH_WINDOW_OFFSETS, dtype=float)
-        return np.stack([p.targets_at(int(t) + offsets) - x for p, t, x in zip(self._paths, self.step_count, position)])
+        return np.stack([observations.window_points(p, int(t), x) for p, t, x in zip(self._paths, self.step_count, position)])
 
     def _path_velocities(self) -> np.ndarray:
-        dt = self.control_dt
-        return np.stack([(p.target_at(int(t) + 1) - p.target_at(int(t))) / dt for p, t in zip(self._paths, self.step_count)])
+        return np.stack([observations.path_velocity_at(p, int(t), self.control_dt) for p, t in zip(self._paths, self.step_count)])
 
     def _to_ee_frame(self, vectors: np.ndarray) -> np.ndarray:
-        """(N, K, d) world-frame vectors in each end-effector site's frame (as observations._to_ee_frame)."""
-        d = vectors.shape[-1]
-        out = np.empty_like(vectors)
-        for i, data in enumerate(self._kin_data):
-            rotation = data.site_xmat[self._site_id].reshape(3, 3)
-            out[i] = vectors[i] @ rotation[:d, :d]
-        return out
+        """(N, K, d) world-frame vectors in each end-effector site's frame."""
+        return np.stack([observations.in_frame(data.site_xmat[self._site_id], v) for data, v in zip(self._kin_data, vectors)])
 
     def _forward_kinematics(self) -> None:
         # The single env runs mj_kinematics on its own data after the physics; the end point only
