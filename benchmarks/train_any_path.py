@@ -2,8 +2,12 @@
 
     nice -n 10 python benchmarks/train_any_path.py --config ur5_any_path --minutes 55 --out runs/ur5_any_path
 
+    nice -n 5 python benchmarks/train_any_path.py --config ur5_any_path --minutes 70 --num-envs 8 --out runs/ur5_any_path_n8
+
 ``pathtrack train ur5_any_path`` trains the same configuration with the project's trainer (step
-budget, checkpoints, resume). This script drives :class:`~pathtrack.training.fast_sac.FastSAC`
+budget, checkpoints, resume). With ``--num-envs N`` (> 1) the experience comes from N environments
+stepped together (:func:`~pathtrack.envs.vector_env.make_vector_env`, batched physics) and each vector
+step does ``--gradient-steps`` updates (default N: one update per environment step, as with one env). This script drives :class:`~pathtrack.training.fast_sac.FastSAC`
 directly under a *wall-clock* budget, with a curriculum and a larger validation set: every ``--eval-every`` steps the deterministic actor is scored on a fixed validation set
 drawn from the *training* distribution (seeds 10_000_000 + i; never the held-out suite), the best
 actor is kept (``best_actor.npz``), and ``curve.csv`` records the progress.
@@ -23,6 +27,7 @@ import torch
 from pathtrack.config import dump_config, load_run_config
 from pathtrack.envs import PathTrackingEnv
 from pathtrack.envs.sampled_path import benchmark_env
+from pathtrack.envs.vector_env import make_vector_env
 from pathtrack.evaluation import run_episode
 from pathtrack.paths.distributions import make_path_distribution
 from pathtrack.storage import write_json
@@ -66,15 +71,28 @@ def main() -> None:
     ap.add_argument("--validation-paths", type=int, default=12)
     ap.add_argument("--curriculum-steps", type=int, default=50_000)
     ap.add_argument("--distribution", default="any_path_v1")
+    ap.add_argument("--num-envs", type=int, default=1, help="environments stepped together (batched physics)")
+    ap.add_argument("--gradient-steps", type=int, default=None, help="updates per vector step (default: num-envs)")
+    ap.add_argument("--physics-threads", type=int, default=1, help="threads of the batched physics")
     args = ap.parse_args()
+    if args.num_envs < 1:
+        ap.error(f"--num-envs must be >= 1, got {args.num_envs}")
 
     config = load_run_config(args.config)
+    if args.num_envs > 1:
+        grad_steps = args.num_envs if args.gradient_steps is None else args.gradient_steps
+        config = config.model_copy(update={"sac": config.sac.model_copy(update={"gradient_steps": grad_steps})})
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.yaml").write_text(dump_config(config))
     torch.set_num_threads(1)
-    source = make_path_distribution(args.distribution)
-    env = PathTrackingEnv(config.env, path_source=source)
+    if args.num_envs > 1:
+        path = config.env.path.model_copy(update={"kind": "sampler", "sampler": args.distribution})
+        env = make_vector_env(config.env.model_copy(update={"path": path}), args.num_envs, nthread=args.physics_threads)
+        sources = [e.path_source for e in env.envs]
+    else:
+        env = PathTrackingEnv(config.env, path_source=make_path_distribution(args.distribution))
+        sources = [env.path_source]
     # Validation paths: the training distribution at seeds no training episode uses, from the home pose.
     eval_env = benchmark_env(config.env)
     draw_env = PathTrackingEnv(config.env.model_copy(update={"reset_noise": 0.0}),
@@ -86,13 +104,15 @@ def main() -> None:
     model = FastSAC.from_config(config.sac, env, seed=config.train.seed)
     began = time.perf_counter()
     deadline = began + 60.0 * args.minutes
-    rows, best = [], None
+    rows, best, next_eval = [], None, args.eval_every
 
     def callback(steps: int) -> bool:
-        nonlocal best
+        nonlocal best, next_eval
         if args.curriculum_steps:
-            source.set_progress(steps / args.curriculum_steps)
-        if steps % args.eval_every == 0 or time.perf_counter() > deadline:
+            for source in sources:
+                source.set_progress(steps / args.curriculum_steps)
+        if steps >= next_eval or time.perf_counter() > deadline:
+            next_eval += args.eval_every
             actor = actor_from_model(model)
             m = validate(eval_env, actor, val_paths)
             row = {"steps": steps, "wall_time_s": round(time.perf_counter() - began, 1),
@@ -113,9 +133,16 @@ def main() -> None:
     model.learn(env, args.steps, callback=callback)
     actor_from_model(model).save(out / "final_actor.npz")
     model.save(out / "model.zip")
-    stats = {name: {"accepted": s.accepted, "rejected": dict(s.rejected)} for name, s in source.stats.items()}
+    stats: dict[str, dict] = {}
+    for source in sources:
+        for name, st in source.stats.items():
+            entry = stats.setdefault(name, {"accepted": 0, "rejected": {}})
+            entry["accepted"] += st.accepted
+            for reason, count in st.rejected.items():
+                entry["rejected"][reason] = entry["rejected"].get(reason, 0) + count
     write_json(out / "summary.json", {"steps": model.num_timesteps, "wall_time_s": time.perf_counter() - began,
-                                      "best_median_error": best, "sampler_stats": stats,
+                                      "best_median_error": best, "sampler_stats": stats, "num_envs": args.num_envs,
+                                      "gradient_steps": config.sac.gradient_steps,
                                       "distribution": args.distribution, "curriculum_steps": args.curriculum_steps})
 
 

@@ -228,3 +228,43 @@ def test_calibration_randomisation_moves_the_forearm_within_range():
     # Off by default: no calibration in the draw.
     _, plain = _draws(seed=0, episodes=1)
     assert "calibration" not in plain[0]
+
+
+# --- weak joints and the residual penalty ---------------------------------------------------------
+def test_weak_joint_draws_cut_one_allowed_motor_within_range_and_reach_the_arm():
+    env, draws = _draws(seed=5, episodes=40, weak_joint_probability=0.5, weak_joint_fraction=[0.1, 0.3], weak_joints=[2, 3])
+    weak = [d["torque_limit_scale"] for d in draws if "torque_limit_scale" in d]
+    assert 8 < len(weak) < 32  # about half the episodes
+    for scale in weak:
+        cut = [i for i, s in enumerate(scale) if s != 1.0]
+        assert len(cut) == 1 and cut[0] in (2, 3) and 0.1 <= scale[cut[0]] <= 0.3
+    assert {next(i for i, s in enumerate(scale) if s != 1.0) for scale in weak} == {2, 3}
+    # The last draw is on the simulated arm: the cut motor's range is its rated range times the draw.
+    base = env.unwrapped
+    last = draws[-1].get("torque_limit_scale", [1.0] * base.robot.dof)
+    actuators = [base.model.actuator(j).id for j in base.robot.joint_names]
+    np.testing.assert_allclose(base.model.actuator_ctrlrange[actuators, 1], env.nominal.ctrlrange[actuators, 1] * np.array(last))
+
+
+def test_weak_joints_off_leave_the_draws_unchanged_and_bad_indices_are_named():
+    _, plain = _draws(seed=11)
+    _, off = _draws(seed=11, weak_joint_probability=0.0, weak_joints=[2])
+    assert plain == off
+    with pytest.raises(ConfigError, match=r"weak_joints = \[7\].*joints 0\.\.5"):
+        make_env(EnvConfig(randomization={"enabled": True, "weak_joint_probability": 0.5, "weak_joints": [7]}))
+    with pytest.raises(ConfigError, match="weak_joint_fraction"):
+        validate(EnvConfig, {"randomization": {"weak_joint_fraction": [0.5, 0.2]}}, "env")
+
+
+def test_residual_penalty_subtracts_w_times_mean_square_of_the_residual():
+    rewards = {}
+    for w in (0.0, 0.25):
+        env = make_env(EnvConfig(action_mode="residual", residual_penalty_weight=w))
+        env.reset(seed=0)
+        a = np.linspace(-0.8, 0.8, env.action_space.shape[0]).astype(np.float32)
+        _, rewards[w], _, _, info = env.step(a)
+        assert ("residual_penalty" in info) == (w > 0)
+    expected = 0.25 * float(np.mean(np.linspace(-0.8, 0.8, 6).astype(np.float32).astype(np.float64) ** 2))
+    assert rewards[0.0] - rewards[0.25] == pytest.approx(expected, rel=1e-9)
+    with pytest.raises(ConfigError, match="residual_penalty_weight"):
+        validate(EnvConfig, {"residual_penalty_weight": -1}, "env")

@@ -169,6 +169,15 @@ class RandomizationConfig(_Strict):
     link_tilt_deg: float = Field(
         default=0.0, ge=0, le=10, description="Calibration: that link is turned by U(-x, x) deg about each axis (0: off)."
     )
+    weak_joint_probability: float = Field(
+        default=0.0, ge=0, le=1, description="Chance per episode that one joint's motor is weak (0: off)."
+    )
+    weak_joint_fraction: tuple[float, float] = Field(
+        default=(0.1, 0.3), description="A weak motor gives U(low, high) of its rated torque."
+    )
+    weak_joints: list[int] | None = Field(
+        default=None, description="Joint indices (0-based) a weak motor is drawn from, uniformly; None: every joint."
+    )
 
     @model_validator(mode="after")
     def _ordered_ranges(self) -> RandomizationConfig:
@@ -182,6 +191,11 @@ class RandomizationConfig(_Strict):
             raise ValueError(f"randomization.delay_steps = {list(self.delay_steps)}: at most 10 control steps")
         if self.friction[1] >= 1:
             raise ValueError(f"randomization.friction = {list(self.friction)}: a fraction of the torque limit below 1")
+        low, high = self.weak_joint_fraction
+        if not 0 < low <= high <= 1:
+            raise ValueError(f"randomization.weak_joint_fraction = {[low, high]}: need 0 < low <= high <= 1")
+        if self.weak_joints is not None and (not self.weak_joints or min(self.weak_joints) < 0):
+            raise ValueError(f"randomization.weak_joints = {self.weak_joints}: a non-empty list of joint indices >= 0")
         return self
 
 
@@ -307,6 +321,12 @@ class EnvConfig(_Strict):
     residual_observe_ik: bool = Field(default=True, description="Residual mode: append the IK command to the observation.")
     residual_observe_history: int = Field(
         default=0, ge=0, le=4, description="Residual mode: append the last k commands sent to the arm (newest first)."
+    )
+    residual_penalty_weight: float = Field(
+        default=0.0,
+        ge=0,
+        description="Residual mode: subtract w * mean(a^2) of the policy's residual a from each step's reward "
+        "(0: none), so the residual stays near zero where the IK is right.",
     )
     randomization: RandomizationConfig = RandomizationConfig()
 

@@ -44,6 +44,12 @@ def sample_perturbation(config: RandomizationConfig, rng: np.random.Generator, b
         offset = rng.uniform(-config.link_offset_m, config.link_offset_m, 3)
         tilt = np.deg2rad(rng.uniform(-config.link_tilt_deg, config.link_tilt_deg, 3))
         calibration = {calibration_link(base): (offset, tilt)}
+    torque_limit_scale = None
+    if config.weak_joint_probability and rng.uniform() < config.weak_joint_probability:
+        # Drawn only when on (as the calibration), so older configs keep their exact draws.
+        joints = config.weak_joints if config.weak_joints is not None else list(range(dof))
+        torque_limit_scale = np.ones(dof)
+        torque_limit_scale[joints[int(rng.integers(len(joints)))]] = rng.uniform(*config.weak_joint_fraction)
     return Perturbation(
         payload_kg=payload,
         link_mass_scale=around_one(config.link_mass, n_links),
@@ -56,6 +62,7 @@ def sample_perturbation(config: RandomizationConfig, rng: np.random.Generator, b
         observation_bias=rng.uniform(-config.observation_bias, config.observation_bias, obs_dim),
         substep_jitter=int(round(config.control_jitter * base.config.substeps)),
         calibration=calibration,
+        torque_limit_scale=torque_limit_scale,
     )
 
 
@@ -81,6 +88,11 @@ class PerturbedDynamics(gym.Wrapper):
             raise ConfigError(
                 f"env.randomization.payload_kg = {list(randomization.payload_kg)}: robot {base.robot.name!r} "
                 f"carries at most {base.robot.max_payload_kg} kg"
+            )
+        if randomization is not None and randomization.weak_joints and max(randomization.weak_joints) >= base.robot.dof:
+            raise ConfigError(
+                f"env.randomization.weak_joints = {randomization.weak_joints}: robot {base.robot.name!r} "
+                f"has joints 0..{base.robot.dof - 1}"
             )
         try:
             self.nominal = NominalModel(base)

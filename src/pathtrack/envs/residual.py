@@ -8,7 +8,8 @@ policy also sees ``a_ik`` (the ``ik_action`` term appended to the observation), 
 what the IK is about to do and learns only what the IK's model gets wrong. With ``history = k``
 it also sees the last k commands sent to the arm (``command_history``, newest first): under an
 actuation delay those are the commands still on their way, which a policy without memory
-cannot otherwise know.
+cannot otherwise know. With ``penalty_weight = w`` each step's reward loses ``w * mean(a^2)``, so the
+learned residual has a reason to stay at zero where the IK is right (its nominal precision).
 """
 
 from __future__ import annotations
@@ -25,7 +26,13 @@ class ResidualIKAction(gym.Wrapper):
     """``action -> clip(a_ik + scale * action, -1, 1)``; ``info['ik_action']`` and ``info['applied_action']`` say what was sent."""
 
     def __init__(
-        self, env, scale: float, observe_ik: bool = True, history: int = 0, ik: JacobianIKTracker | None = None
+        self,
+        env,
+        scale: float,
+        observe_ik: bool = True,
+        history: int = 0,
+        ik: JacobianIKTracker | None = None,
+        penalty_weight: float = 0.0,
     ) -> None:
         super().__init__(env)
         base = env.unwrapped
@@ -37,6 +44,9 @@ class ResidualIKAction(gym.Wrapper):
         self.scale = np.float32(scale)
         self.observe_ik = observe_ik
         dof = base.robot.dof
+        if penalty_weight < 0:
+            raise ConfigError(f"env.residual_penalty_weight must be >= 0, got {penalty_weight}")
+        self.penalty_weight = float(penalty_weight)
         if history < 0:
             raise ConfigError(f"env.residual_observe_history must be >= 0, got {history}")
         inner_terms = tuple(env.get_wrapper_attr("observation_terms"))
@@ -68,6 +78,10 @@ class ResidualIKAction(gym.Wrapper):
             self._sent[0] = applied
         info["ik_action"] = self._ik_action
         info["applied_action"] = applied
+        if self.penalty_weight:
+            penalty = self.penalty_weight * float(np.mean(residual.astype(np.float64) ** 2))
+            info["residual_penalty"] = penalty
+            reward = reward - penalty
         # The IK command for the next step, from the state this step left (what the policy will see).
         self._ik_action = np.asarray(self.ik.act(obs, self.env), dtype=np.float32)
         return self._observe(obs), reward, terminated, truncated, info
