@@ -48,6 +48,38 @@ def test_cruise_reaches_its_speed_and_ends_at_rest():
     assert (len(progress) - 1) * 0.05 == pytest.approx(0.4 / 0.2 + 0.5, abs=0.05)  # L / v + one ramp
 
 
+def test_flying_start_moves_at_full_speed_from_the_first_step_and_ends_at_rest():
+    progress = progress_profile("flying_start", 1.0, 0.2, 0.05)
+    speed = np.diff(progress) * 1.0 / 0.05
+    assert speed[0] == pytest.approx(0.2, rel=0.05) and speed.max() <= 0.2 + 1e-9
+    assert speed[-1] < 0.05
+    assert (len(progress) - 1) * 0.05 == pytest.approx(1.0 / 0.2 + 0.25, abs=0.05)  # L / v + half a ramp
+    with pytest.raises(ValueError, match="flying_start"):
+        progress_profile("flying", 1.0, 0.2, 0.05)
+
+
+def test_any_path_v2_adds_long_paper_like_rrt_paths_and_keeps_v1_draws():
+    v1, v2 = make_path_distribution("any_path_v1"), make_path_distribution("any_path_v2")
+    assert list(v2.components) == [*v1.components, "rrt_long"]
+    long_rrt = v2.components["rrt_long"][1]
+    env = _env("ur5", source=MixtureSampler({"rrt_long": (1.0, long_rrt)}))
+    for seed in range(3):
+        env.reset(seed=seed)
+        points = env.path.points
+        speed = np.linalg.norm(np.diff(points, axis=0), axis=1) / env.control_dt
+        assert speed.max() <= 0.22 + 1e-9
+        assert env.path.obstacles  # planned around obstacles, which the scene gets
+        if "flying_start" in env.path.name:
+            assert speed[0] > 0.09  # moving from step 0 (the slowest flying start is 0.1 m/s)
+    assert long_rrt.stats.accepted == 3
+    # v1's draws are unchanged: its samplers still choose between the two default timings only
+    # (a third default timing would change which timing, and so which path, every seed draws).
+    from pathtrack.paths.distributions.timing import TIMINGS
+
+    assert TIMINGS == ("min_jerk", "cruise")
+    assert all(sampler.timings == TIMINGS for _, sampler in v1.components.values())
+
+
 def test_shapes_have_their_length_and_start_at_the_origin():
     rng = np.random.default_rng(3)
     for name, make in SHAPES.items():

@@ -36,6 +36,22 @@ def any_path_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
+#: ``any_path_v2``: v1's shapes and weights plus long RRT paths like the paper's (0.5-1.1 m, 0.1-0.22 m/s,
+#: half of them at full speed from the first step).
+ANY_PATH_V2_EXTRA = {"rrt_long": 1.0}
+
+
+def any_path_v2(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v1`` plus ``rrt_long``: RRT paths 0.5-1.1 m long at peak speeds 0.1-0.22 m/s, timed ``cruise`` or
+    ``flying_start`` (moving at full speed from step 0, as the paper's UR5 path does)."""
+    components = dict(any_path_v1().components)
+    components["rrt_long"] = (
+        ANY_PATH_V2_EXTRA["rrt_long"],
+        RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.22), timings=("cruise", "flying_start")),
+    )
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -43,6 +59,7 @@ def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
 
 PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v1": any_path_v1,
+    "any_path_v2": any_path_v2,
     "lines_v1": lines_v1,
 }
 

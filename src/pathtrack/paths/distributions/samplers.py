@@ -21,7 +21,7 @@ import numpy as np
 
 from pathtrack.paths.distributions import shapes as shape_library
 from pathtrack.paths.distributions.feasibility import FeasibilityLimits, ik_walk
-from pathtrack.paths.distributions.timing import TIMINGS, progress_profile
+from pathtrack.paths.distributions.timing import KNOWN_TIMINGS, TIMINGS, progress_profile
 from pathtrack.paths.path import DesiredPath
 from pathtrack.paths.resample import cumulative_arc_length
 from pathtrack.paths.sources import PathContext
@@ -69,9 +69,9 @@ class ShapeSampler:
         for label, (lo, hi) in (("length", length), ("speed", speed)):
             if not 0 < lo <= hi:
                 raise ValueError(f"{shape} sampler: {label} range must be 0 < low <= high, got {(lo, hi)}")
-        unknown = sorted(set(timings) - set(TIMINGS))
+        unknown = sorted(set(timings) - set(KNOWN_TIMINGS))
         if unknown or not timings:
-            raise ValueError(f"{shape} sampler: unknown timing(s) {unknown}; valid: {list(TIMINGS)}")
+            raise ValueError(f"{shape} sampler: unknown timing(s) {unknown}; valid: {list(KNOWN_TIMINGS)}")
         self.shape = shape
         self.length = (float(length[0]), float(length[1]))
         self.speed = (float(speed[0]), float(speed[1]))

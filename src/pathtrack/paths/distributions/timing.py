@@ -4,6 +4,9 @@
   starting and ending at rest; its peak speed is 1.875 times the mean.
 * ``cruise``: constant speed between two smooth ramps of ``ramp_s`` seconds, the speed itself
   rising with the minimum-jerk shape (so the acceleration is continuous and zero at both ends of a ramp).
+* ``flying_start``: at the peak speed from the first step (no ramp up, as the paper's RRT path,
+  which moves at full speed from step 0 while the arm starts at rest), with the cruise's ramp down.
+  Not in the default mix (:data:`TIMINGS`); a sampler asks for it by name.
 
 Both are given a *peak* Cartesian speed (m/s) and a length (m) and return the number of control
 steps and the progress at each step, so the peak speed is what a sampler draws.
@@ -17,7 +20,8 @@ import numpy as np
 
 #: Peak over mean speed of the minimum-jerk profile (ds/dtau at tau = 1/2 = 30/16).
 MIN_JERK_PEAK_RATIO = 1.875
-TIMINGS = ("min_jerk", "cruise")
+TIMINGS = ("min_jerk", "cruise")  # the default mix (any_path_v1 draws between these two)
+KNOWN_TIMINGS = (*TIMINGS, "flying_start")
 
 
 def min_jerk(tau: np.ndarray) -> np.ndarray:
@@ -33,21 +37,24 @@ def min_jerk_progress(length: float, peak_speed: float, control_dt: float) -> np
     return min_jerk(np.arange(steps + 1) / steps)
 
 
-def cruise_progress(length: float, peak_speed: float, control_dt: float, ramp_s: float = 0.5) -> np.ndarray:
+def cruise_progress(
+    length: float, peak_speed: float, control_dt: float, ramp_s: float = 0.5, ramp_up: bool = True
+) -> np.ndarray:
     """Progress (N,) of a cruise at ``peak_speed`` with smooth ramps of ``ramp_s`` s (shortened if the path is short).
 
     Distance covered by one ramp is ``peak_speed * ramp_s / 2`` (the min-jerk shape averages 1/2),
-    so the duration is ``length / peak_speed + ramp_s``.
+    so the duration is ``length / peak_speed + ramp_s`` (half a ramp less without ``ramp_up``).
     """
     ramp = min(ramp_s, length / peak_speed)  # a path shorter than two half-ramps never reaches cruise
-    duration = length / peak_speed + ramp
+    duration = length / peak_speed + (ramp if ramp_up else 0.5 * ramp)
     steps = max(2, math.ceil(duration / control_dt))
     duration = steps * control_dt  # stretch to whole steps: the peak speed drops slightly, never rises
     # Integrate the speed profile finely, then normalise: exact enough and free of case analysis.
     fine = np.linspace(0.0, duration, 64 * steps + 1)
     speed = np.ones_like(fine)
     if ramp > 0:
-        speed = np.minimum(speed, min_jerk(fine / ramp))
+        if ramp_up:
+            speed = np.minimum(speed, min_jerk(fine / ramp))
         speed = np.minimum(speed, min_jerk((duration - fine) / ramp))
     covered = np.concatenate(([0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(fine))))
     progress = covered / covered[-1]
@@ -61,4 +68,6 @@ def progress_profile(timing: str, length: float, peak_speed: float, control_dt: 
         return min_jerk_progress(length, peak_speed, control_dt)
     if timing == "cruise":
         return cruise_progress(length, peak_speed, control_dt)
-    raise ValueError(f"unknown timing {timing!r}; valid: {list(TIMINGS)}")
+    if timing == "flying_start":
+        return cruise_progress(length, peak_speed, control_dt, ramp_up=False)
+    raise ValueError(f"unknown timing {timing!r}; valid: {list(KNOWN_TIMINGS)}")
