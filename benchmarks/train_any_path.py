@@ -79,6 +79,9 @@ def main() -> None:
         ap.error(f"--num-envs must be >= 1, got {args.num_envs}")
 
     config = load_run_config(args.config)
+    # The saved config names the distribution trained on (and the update count), so the run says what it was.
+    path = config.env.path.model_copy(update={"kind": "sampler", "sampler": args.distribution})
+    config = config.model_copy(update={"env": config.env.model_copy(update={"path": path})})
     if args.num_envs > 1:
         grad_steps = args.num_envs if args.gradient_steps is None else args.gradient_steps
         config = config.model_copy(update={"sac": config.sac.model_copy(update={"gradient_steps": grad_steps})})
@@ -87,8 +90,7 @@ def main() -> None:
     (out / "config.yaml").write_text(dump_config(config))
     torch.set_num_threads(1)
     if args.num_envs > 1:
-        path = config.env.path.model_copy(update={"kind": "sampler", "sampler": args.distribution})
-        env = make_vector_env(config.env.model_copy(update={"path": path}), args.num_envs, nthread=args.physics_threads)
+        env = make_vector_env(config.env, args.num_envs, nthread=args.physics_threads)
         sources = [e.path_source for e in env.envs]
     else:
         env = PathTrackingEnv(config.env, path_source=make_path_distribution(args.distribution))
