@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from pathtrack.config import dump_config, load_run_config
+from pathtrack.config import ConfigError, dump_config, load_run_config
 from pathtrack.envs import PathTrackingEnv
 from pathtrack.envs.sampled_path import benchmark_env
 from pathtrack.envs.vector_env import make_vector_env
@@ -74,11 +74,16 @@ def main() -> None:
     ap.add_argument("--num-envs", type=int, default=1, help="environments stepped together (batched physics)")
     ap.add_argument("--gradient-steps", type=int, default=None, help="updates per vector step (default: num-envs)")
     ap.add_argument("--physics-threads", type=int, default=1, help="threads of the batched physics")
+    ap.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
+                    help="config overrides, e.g. 'env.observation_terms=[joint_pos,joint_vel,target_delta]' (an ablation)")
     args = ap.parse_args()
     if args.num_envs < 1:
         ap.error(f"--num-envs must be >= 1, got {args.num_envs}")
 
-    config = load_run_config(args.config)
+    try:
+        config = load_run_config(args.config, args.overrides)
+    except ConfigError as err:
+        ap.error(str(err))
     # The saved config names the distribution trained on (and the update count), so the run says what it was.
     path = config.env.path.model_copy(update={"kind": "sampler", "sampler": args.distribution})
     config = config.model_copy(update={"env": config.env.model_copy(update={"path": path})})
