@@ -268,3 +268,20 @@ def test_residual_penalty_subtracts_w_times_mean_square_of_the_residual():
     assert rewards[0.0] - rewards[0.25] == pytest.approx(expected, rel=1e-9)
     with pytest.raises(ConfigError, match="residual_penalty_weight"):
         validate(EnvConfig, {"residual_penalty_weight": -1}, "env")
+
+
+@pytest.mark.parametrize("backend", ["fast", "sb3"])
+def test_zero_init_action_mean_starts_the_residual_policy_as_the_ik(backend):
+    from pathtrack.training.trainer import build_algorithm, make_training_env
+
+    overrides = [f"train.backend={backend}", "env.action_mode=residual", "sac.learning_starts=10"]
+    obs = np.random.default_rng(0).standard_normal((5, 1)).astype(np.float32)
+    actions = {}
+    for zero in (False, True):
+        config = load_run_config("ur5_velocity", [*overrides, f"sac.zero_init_action_mean={str(zero).lower()}"])
+        env = make_training_env(config)
+        model = build_algorithm(config, env)
+        batch = np.repeat(obs, env.observation_space.shape[0], axis=1)
+        actions[zero] = model.predict(batch, deterministic=True)[0]
+    assert np.abs(actions[False]).max() > 1e-3  # the default initialisation sends something
+    np.testing.assert_array_equal(actions[True], 0.0)  # zero residual: the policy is the IK

@@ -541,7 +541,7 @@ class _OffPolicyConfig(_Strict):
 
     def algorithm_kwargs(self) -> dict:
         """Keyword arguments for the SB3 constructor (hidden_sizes become ReLU layers, as in the paper)."""
-        kwargs = self.model_dump(exclude={"hidden_sizes", "critic_layer_norm", "learning_rate_end"})
+        kwargs = self.model_dump(exclude={"hidden_sizes", "critic_layer_norm", "learning_rate_end", "zero_init_action_mean"})
         if self.learning_rate_end is not None:
             from stable_baselines3.common.utils import LinearSchedule  # here: config stays importable without torch
 
@@ -558,6 +558,12 @@ class SACConfig(_OffPolicyConfig):
         default=False,
         description="LayerNorm after each hidden layer of the critics (Linear -> LayerNorm -> ReLU). Not in the paper; "
         "it stops the critics' Q-value divergence seen in velocity control (docs/training-backends.md).",
+    )
+    zero_init_action_mean: bool = Field(
+        default=False,
+        description="Start the actor's mean output at zero (its last layer's mean rows and biases zeroed), so the "
+        "untrained deterministic policy sends no increment: with env.action_mode residual it starts as the Jacobian IK "
+        "exactly. Not in the paper.",
     )
 
     @model_validator(mode="after")

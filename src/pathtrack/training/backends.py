@@ -71,7 +71,7 @@ def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None)
     kwargs["policy_kwargs"]["activation_fn"] = torch.nn.ReLU
     algorithm = SAC if config.algorithm == "sac" else DQN
     policy = LayerNormSACPolicy if config.algorithm == "sac" and config.sac.critic_layer_norm else "MlpPolicy"
-    return algorithm(
+    model = algorithm(
         policy,
         env,
         seed=config.train.seed,
@@ -80,6 +80,11 @@ def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None)
         verbose=0,
         **kwargs,
     )
+    if config.algorithm == "sac" and config.sac.zero_init_action_mean:
+        with torch.no_grad():
+            model.actor.mu.weight.zero_()
+            model.actor.mu.bias.zero_()
+    return model
 
 
 def make_backend(config: RunConfig, env, tensorboard_dir: Path) -> SB3Backend | FastBackend:

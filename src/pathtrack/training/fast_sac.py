@@ -317,6 +317,7 @@ class FastSAC:
         gradient_steps: int = 1,
         ent_coef: float | str = 1e-3,
         critic_layer_norm: bool = False,
+        zero_init_action_mean: bool = False,
         seed: int = 0,
     ) -> None:
         self.obs_dim, self.act_dim = int(obs_dim), int(act_dim)
@@ -333,6 +334,7 @@ class FastSAC:
             "gradient_steps": int(gradient_steps),
             "ent_coef": ent_coef if ent_coef == "auto" else float(ent_coef),
             "critic_layer_norm": bool(critic_layer_norm),
+            "zero_init_action_mean": bool(zero_init_action_mean),
             "seed": int(seed),
         }
         self.low = np.asarray(low, np.float32).reshape(self.act_dim)
@@ -348,6 +350,9 @@ class FastSAC:
         self.critic = FlatParams([self.obs_dim + self.act_dim, *h, 1], stack=2, layer_norm=self.hyper["critic_layer_norm"])
         self.actor.init_like_torch_linear(self.gen)
         self.critic.init_like_torch_linear(self.gen)
+        if zero_init_action_mean:  # after the draws, so the generator's stream is the same either way
+            self.actor.W[-1][:, : self.act_dim] = 0.0
+            self.actor.b[-1][: self.act_dim] = 0.0
         self.critic_target = self.critic.data.clone()
         self._target = FlatParams.__new__(FlatParams)  # views of critic_target, same layout as the critic
         self._target.W = [self._view(self.critic_target, self.critic, w) for w in self.critic.W]
