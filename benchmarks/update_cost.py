@@ -1,7 +1,8 @@
 """What bounds SAC training here: the cost of one gradient step against its arithmetic, and the floor it sets.
 
     python benchmarks/update_cost.py [--config ur5_velocity] [--batches 32 64 128 256 512] [--updates 200]
-                                     [--cells 75] [--steps 60000] [--workers 2] [--json out.json]
+                                     [--matmul-precision float32 bf16] [--cells 75] [--steps 60000] [--workers 2]
+                                     [--json out.json]
 
 The fast backend's gradient step (``FastSAC.update``: actor on obs and next_obs, twin target
 critics, twin critics forward and backward, the actor through the critics, three Adam steps,
@@ -14,6 +15,10 @@ reference for what this core does on these shapes. If the step's time grows in p
 batch and its GFLOP/s approaches the matmul's, the step is bound by arithmetic, not by Python or
 framework overhead, and the only ways to train faster are fewer updates (a lower update-to-data
 ratio) or other hardware.
+
+``--matmul-precision float32 bf16`` times the same steps with ``sac.matmul_precision: bf16`` too
+(bfloat16 products with float32 accumulation, :mod:`pathtrack.training.precision`), interleaved
+with the float32 passes, and prints the speed-up per batch size (same process, same thread).
 
 The floor: ``--cells`` SAC runs of ``--steps`` steps at UTD 1 on ``--workers`` cores need at least
 ``cells * steps * t_update(batch 128) / workers`` seconds of gradient steps alone (75 = the paper
@@ -30,7 +35,17 @@ import time
 import torch
 
 from pathtrack.config import load_run_config
+from pathtrack.config import ConfigError
+from pathtrack.training.precision import MATMUL_PRECISIONS, check_matmul_precision, matmul_precision
 from pathtrack.training.trainer import build_algorithm, make_training_env
+
+
+def default_precisions() -> list[str]:
+    try:
+        check_matmul_precision("bf16")
+        return ["float32", "bf16"]
+    except ConfigError:
+        return ["float32"]
 
 
 def dense_flops(batch: int, sizes: list[int], backward: str | None) -> float:
@@ -61,13 +76,14 @@ def time_updates(model, batch: int, updates: int) -> float:
     return (time.perf_counter() - start) / updates
 
 
-def time_matmul(batch: int, width: int, repeats: int) -> float:
+def time_matmul(batch: int, width: int, repeats: int, precision: str) -> float:
     a, w = torch.randn(batch, width), torch.randn(width, width)
-    torch.mm(a, w)
-    start = time.perf_counter()
-    for _ in range(repeats):
+    with matmul_precision(precision):
         torch.mm(a, w)
-    return (time.perf_counter() - start) / repeats
+        start = time.perf_counter()
+        for _ in range(repeats):
+            torch.mm(a, w)
+        return (time.perf_counter() - start) / repeats
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -79,8 +95,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cells", type=int, default=75, help="SAC runs for the floor (paper budget: 25 cells x 3 seeds)")
     parser.add_argument("--steps", type=int, default=60_000, help="env steps per run (UTD 1: as many updates)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--matmul-precision", nargs="+", choices=MATMUL_PRECISIONS, default=None,
+                        help="precisions to time (default: float32, and bf16 where the CPU has it)")
     parser.add_argument("--json", metavar="FILE")
     args = parser.parse_args(argv)
+    precisions = args.matmul_precision or default_precisions()
+    for precision in precisions:
+        try:
+            check_matmul_precision(precision)
+        except ConfigError as err:
+            parser.error(str(err))
 
     torch.set_num_threads(1)
     config = load_run_config(args.config, ["train.backend=fast", "sac.learning_starts=1000", "train.seed=0"])
@@ -91,34 +115,46 @@ def main(argv: list[str] | None = None) -> int:
     obs_dim, act_dim = model.obs_dim, model.act_dim
     width = max(hidden)
 
-    samples: dict[int, list[float]] = {b: [] for b in args.batches}
-    matmul: dict[int, list[float]] = {b: [] for b in args.batches}
+    samples = {(p, b): [] for p in precisions for b in args.batches}
+    matmul = {(p, b): [] for p in precisions for b in args.batches}
     for _ in range(args.repeats):
         for b in args.batches:
-            samples[b].append(time_updates(model, b, args.updates))
-            matmul[b].append(time_matmul(b, width, 20 * args.updates))
-    rows = []
+            for p in precisions:  # interleaved, so a change of load hits every precision alike
+                model.hyper["matmul_precision"] = p
+                samples[p, b].append(time_updates(model, b, args.updates))
+                matmul[p, b].append(time_matmul(b, width, 20 * args.updates, p))
+    rows, floors = [], {}
     print(f"machine: {platform.machine()}, torch {torch.__version__}, 1 thread; {args.config}: obs {obs_dim}, "
           f"act {act_dim}, hidden {hidden}; median of {args.repeats}")
-    print("| batch | update (ms) | ms per sample | MFLOP per update | GFLOP/s | matmul B x {w} @ {w} x {w}: GFLOP/s | update / matmul efficiency |"
-          .format(w=width))
-    print("|---:|---:|---:|---:|---:|---:|---:|")
-    for b in args.batches:
-        t = statistics.median(samples[b])
-        flops = update_flops(b, obs_dim, act_dim, hidden)
-        mm = 2.0 * b * width * width / statistics.median(matmul[b])
-        row = {"batch": b, "update_s": t, "mflop": flops / 1e6, "gflops": flops / t / 1e9, "matmul_gflops": mm / 1e9}
-        rows.append(row)
-        print(f"| {b} | {1e3 * t:.2f} | {1e3 * t / b:.4f} | {flops / 1e6:.0f} | {row['gflops']:.1f} | {mm / 1e9:.1f} "
-              f"| {row['gflops'] / row['matmul_gflops']:.2f} |")
-    ref = next((r for r in rows if r["batch"] == config.sac.batch_size), rows[len(rows) // 2])
-    floor = args.cells * args.steps * ref["update_s"] / args.workers
-    print(f"\nFloor at batch {ref['batch']}, UTD 1: {args.cells} runs x {args.steps} updates x {1e3 * ref['update_s']:.2f} ms "
-          f"/ {args.workers} workers = {floor / 60:.0f} min of gradient steps alone.")
+    for p in precisions:
+        print(f"\nmatmul precision {p}:")
+        print("| batch | update (ms) | ms per sample | MFLOP per update | GFLOP/s | matmul B x {w} @ {w} x {w}: GFLOP/s | update / matmul efficiency |"
+              .format(w=width))
+        print("|---:|---:|---:|---:|---:|---:|---:|")
+        for b in args.batches:
+            t = statistics.median(samples[p, b])
+            flops = update_flops(b, obs_dim, act_dim, hidden)
+            mm = 2.0 * b * width * width / statistics.median(matmul[p, b])
+            row = {"precision": p, "batch": b, "update_s": t, "mflop": flops / 1e6, "gflops": flops / t / 1e9,
+                   "matmul_gflops": mm / 1e9}
+            rows.append(row)
+            print(f"| {b} | {1e3 * t:.2f} | {1e3 * t / b:.4f} | {flops / 1e6:.0f} | {row['gflops']:.1f} | {mm / 1e9:.1f} "
+                  f"| {row['gflops'] / row['matmul_gflops']:.2f} |")
+        mine = [r for r in rows if r["precision"] == p]
+        ref = next((r for r in mine if r["batch"] == config.sac.batch_size), mine[len(mine) // 2])
+        floors[p] = args.cells * args.steps * ref["update_s"] / args.workers
+        print(f"Floor at batch {ref['batch']}, UTD 1: {args.cells} runs x {args.steps} updates x {1e3 * ref['update_s']:.2f} ms "
+              f"/ {args.workers} workers = {floors[p] / 60:.0f} min of gradient steps alone.")
+    if len(precisions) > 1:
+        base = precisions[0]
+        print(f"\nSpeed-up of the update over {base} (same process, interleaved):")
+        for p in precisions[1:]:
+            ratios = [statistics.median(samples[base, b]) / statistics.median(samples[p, b]) for b in args.batches]
+            print(f"  {p}: " + ", ".join(f"batch {b} {r:.2f}x" for b, r in zip(args.batches, ratios)))
     if args.json:
         from pathtrack.storage import write_json
 
-        write_json(args.json, {"config": args.config, "rows": rows, "floor_s": floor, "cells": args.cells,
+        write_json(args.json, {"config": args.config, "rows": rows, "floor_s": floors, "cells": args.cells,
                                "steps": args.steps, "workers": args.workers})
     return 0
 

@@ -541,7 +541,9 @@ class _OffPolicyConfig(_Strict):
 
     def algorithm_kwargs(self) -> dict:
         """Keyword arguments for the SB3 constructor (hidden_sizes become ReLU layers, as in the paper)."""
-        kwargs = self.model_dump(exclude={"hidden_sizes", "critic_layer_norm", "learning_rate_end", "zero_init_action_mean"})
+        kwargs = self.model_dump(
+            exclude={"hidden_sizes", "critic_layer_norm", "learning_rate_end", "zero_init_action_mean", "matmul_precision"}
+        )
         if self.learning_rate_end is not None:
             from stable_baselines3.common.utils import LinearSchedule  # here: config stays importable without torch
 
@@ -564,6 +566,11 @@ class SACConfig(_OffPolicyConfig):
         description="Start the actor's mean output at zero (its last layer's mean rows and biases zeroed), so the "
         "untrained deterministic policy sends no increment: with env.action_mode residual it starts as the Jacobian IK "
         "exactly. Not in the paper.",
+    )
+    matmul_precision: Literal["float32", "bf16"] = Field(
+        default="float32",
+        description="Precision of the training step's matrix products: float32 (the paper's), or bf16 inputs with "
+        "float32 accumulation on CPUs with AMX / AVX512-BF16 (2-4x faster products; pathtrack.training.precision).",
     )
 
     @model_validator(mode="after")

@@ -40,6 +40,7 @@ from pathtrack.training.critics import LayerNormSACPolicy
 from pathtrack.training.episode_replay import ReplayableEpisode
 from pathtrack.training.fast_sac import FastSAC
 from pathtrack.training.policy import write_model_info
+from pathtrack.training.precision import check_matmul_precision, matmul_precision
 from pathtrack.training.replay import load_replay, save_replay
 
 RESUME_STATE = "resume_state.pkl"  # SB3 checkpoints: RNG states, the episode in progress, Monitor statistics
@@ -64,6 +65,8 @@ def check_backend(config: RunConfig) -> None:
 def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None) -> BaseAlgorithm | FastSAC:
     """The configured backend's algorithm with the configured (by default the paper's) hyperparameters."""
     check_backend(config)
+    if config.algorithm == "sac":
+        check_matmul_precision(config.sac.matmul_precision)
     if config.train.backend == "fast":
         return FastSAC.from_config(config.sac, env, seed=config.train.seed)
     hyper = config.sac if config.algorithm == "sac" else config.dqn
@@ -230,13 +233,15 @@ class SB3Backend:
         remaining = total_steps - self.num_timesteps
         if remaining <= 0:
             return
+        precision = self.config.sac.matmul_precision if self.config.algorithm == "sac" else "float32"
         try:
-            self.model.learn(
-                total_timesteps=remaining,
-                callback=_SB3Hooks(hooks, self),
-                reset_num_timesteps=not self._resumed,
-                tb_log_name=self.config.algorithm,
-            )
+            with matmul_precision(precision):
+                self.model.learn(
+                    total_timesteps=remaining,
+                    callback=_SB3Hooks(hooks, self),
+                    reset_num_timesteps=not self._resumed,
+                    tb_log_name=self.config.algorithm,
+                )
         except _StopAtSafePoint:
             pass
         if not hooks.stop_requested:

@@ -54,6 +54,7 @@ import numpy as np
 import torch
 
 from pathtrack.training.numpy_policy import NumpyActor
+from pathtrack.training.precision import check_matmul_precision, matmul_precision
 
 FORMAT_VERSION = 1
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
@@ -318,8 +319,10 @@ class FastSAC:
         ent_coef: float | str = 1e-3,
         critic_layer_norm: bool = False,
         zero_init_action_mean: bool = False,
+        matmul_precision: str = "float32",
         seed: int = 0,
     ) -> None:
+        check_matmul_precision(matmul_precision)
         self.obs_dim, self.act_dim = int(obs_dim), int(act_dim)
         self.hyper = {
             "hidden_sizes": [int(h) for h in hidden_sizes],
@@ -335,6 +338,7 @@ class FastSAC:
             "ent_coef": ent_coef if ent_coef == "auto" else float(ent_coef),
             "critic_layer_norm": bool(critic_layer_norm),
             "zero_init_action_mean": bool(zero_init_action_mean),
+            "matmul_precision": str(matmul_precision),
             "seed": int(seed),
         }
         self.low = np.asarray(low, np.float32).reshape(self.act_dim)
@@ -404,8 +408,16 @@ class FastSAC:
         return self._scale(self.numpy_actor.squashed(obs, noise)), None
 
     # --- one gradient step ------------------------------------------------------------------------
-    @torch.no_grad()
     def update(self) -> None:
+        """One SAC gradient step (at ``matmul_precision``; float32, the default, touches no setting)."""
+        if self.hyper["matmul_precision"] == "float32":
+            self._update()
+        else:
+            with matmul_precision(self.hyper["matmul_precision"]):
+                self._update()
+
+    @torch.no_grad()
+    def _update(self) -> None:
         hp = self.hyper
         B, A = hp["batch_size"], self.act_dim
         obs, act, rew, next_obs, done = self.replay_buffer.sample(B, self.gen)
