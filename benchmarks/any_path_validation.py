@@ -1,0 +1,89 @@
+"""Choose between general trackers without looking at the held-out suite: validation paths and the paper's path.
+
+    python benchmarks/any_path_validation.py RUN [RUN ...] [--distribution any_path_v1] [--paths 12] [--json out.json]
+
+Each RUN is a run directory of ``train_any_path.py`` (``best_actor.npz`` + ``config.yaml``) or a
+shipped tracker's name. Every tracker is scored on the *same* validation paths: ``--paths`` draws of
+``--distribution`` at seeds 10 000 000 + i from the home pose (the paths ``train_any_path.py``
+validates on, never the held-out suite), and on the paper's own path for the arm
+(``default_path``: the UR5's RRT path, 1.10 m, at full speed from step 0). A choice made from these
+numbers has not seen the held-out suite, which stays for judging the chosen tracker
+(``pathtrack benchmark``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from pathtrack.config import ConfigError
+from pathtrack.envs import PathTrackingEnv
+from pathtrack.envs.sampled_path import benchmark_env
+from pathtrack.evaluation import run_episode
+from pathtrack.paths import default_path
+from pathtrack.paths.distributions import make_path_distribution
+from pathtrack.pretrained import ActorTracker, load_tracker
+
+VALIDATION_SEED = 10_000_000  # train_any_path.py's
+
+
+def validation_paths(env_config, distribution: str, count: int) -> list:
+    draw_env = PathTrackingEnv(env_config.model_copy(update={"reset_noise": 0.0}), path_source=make_path_distribution(distribution))
+    paths = []
+    for i in range(count):
+        draw_env.reset(seed=VALIDATION_SEED + i)
+        paths.append(draw_env.path)
+    return paths
+
+
+def score(env, tracker, paths) -> dict:
+    metrics = [run_episode(env, tracker, seed=0, options={"path": p}).metrics() for p in paths]
+    errors = np.array([m["mean_tracking_error"] for m in metrics])
+    finals = np.array([m["final_distance"] for m in metrics])
+    return {"median_error": float(np.median(errors)), "p95_error": float(np.percentile(errors, 95)),
+            "max_error": float(errors.max()), "median_final": float(np.median(finals))}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--distribution", default="any_path_v1")
+    ap.add_argument("--paths", type=int, default=12)
+    ap.add_argument("--json", metavar="FILE")
+    args = ap.parse_args(argv)
+    try:
+        trackers = [load_tracker(run) for run in args.runs]
+        make_path_distribution(args.distribution)
+    except (ConfigError, KeyError, ValueError) as err:
+        ap.error(str(err))
+    robots = {t.env_config.robot for t in trackers}
+    if len(robots) != 1:
+        ap.error(f"the trackers are for different arms ({', '.join(sorted(map(str, robots)))}); compare one arm at a time")
+    config = trackers[0].env_config
+    paths = validation_paths(config, args.distribution, args.paths)
+    paper = default_path(config.robot)
+    print(f"{config.robot}: {args.paths} validation paths of {args.distribution} (seeds {VALIDATION_SEED}+i, from home) "
+          f"and the paper's path ({paper.n_points} points); errors in mm")
+    print("| tracker | validation median | p95 | max | final median | paper path: avg error | final |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    out = {}
+    for run, tracker in zip(args.runs, trackers):
+        env = benchmark_env(tracker.env_config)
+        val = score(env, ActorTracker(tracker.actor), paths)
+        on_paper = run_episode(env, ActorTracker(tracker.actor), seed=0, options={"path": paper}).metrics()
+        out[run] = {"validation": val, "paper_path": {"mean_tracking_error": on_paper["mean_tracking_error"],
+                                                      "final_distance": on_paper["final_distance"]}}
+        print(f"| {run} | {1e3 * val['median_error']:.2f} | {1e3 * val['p95_error']:.2f} | {1e3 * val['max_error']:.2f} "
+              f"| {1e3 * val['median_final']:.2f} | {1e3 * on_paper['mean_tracking_error']:.2f} "
+              f"| {1e3 * on_paper['final_distance']:.2f} |")
+    if args.json:
+        from pathtrack.storage import write_json
+
+        write_json(args.json, {"distribution": args.distribution, "paths": args.paths, "results": out})
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
