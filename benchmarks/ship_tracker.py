@@ -40,7 +40,8 @@ def main() -> None:
         "robot": result["robot"],
         "summary": result["summary"],
         "per_path": result["per_path"],
-        "training": {k: training.get(k) for k in ("steps", "wall_time_s", "distribution", "curriculum_steps")},
+        "training": {k: training.get(k) for k in (
+            "steps", "wall_time_s", "distribution", "curriculum_steps", "num_envs", "gradient_steps")},
         "command": f"pathtrack benchmark {args.name} --suite {args.suite}",
     }
     write_json(staging / "benchmark.json", shipped)

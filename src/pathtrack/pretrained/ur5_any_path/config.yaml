@@ -9,7 +9,9 @@ env:
   controller: mujoco
   physics_dt: 0.002
   integrator_steps: 1
+  integrator: null
   setpoint_interpolation: none
+  velocity_ramp: none
   derivative_on: error
   energy_rule: end_of_step
   control_dt: null
@@ -94,7 +96,7 @@ sac:
   - 256
   learning_starts: 2000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 8
   ent_coef: 0.001
   critic_layer_norm: true
 dqn:
