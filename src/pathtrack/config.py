@@ -570,7 +570,8 @@ class SACConfig(_OffPolicyConfig):
     matmul_precision: Literal["float32", "bf16"] = Field(
         default="float32",
         description="Precision of the training step's matrix products: float32 (the paper's), or bf16 inputs with "
-        "float32 accumulation on CPUs with AMX / AVX512-BF16 (2-4x faster products; pathtrack.training.precision).",
+        "float32 accumulation on CPUs with AMX / AVX512-BF16: the update 1.3-1.5x faster at batch 256-512, not faster at "
+        "the paper's 128 (benchmarks/update_cost.py; pathtrack.training.precision).",
     )
 
     @model_validator(mode="after")
