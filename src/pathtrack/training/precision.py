@@ -4,9 +4,10 @@
 training step with bfloat16 inputs and float32 accumulation
 (``torch.backends.mkldnn.matmul.fp32_precision = "bf16"``): tensors, parameters, optimiser state and
 results stay float32; each product's inputs are rounded to 8 significant bits (relative error about
-2.5e-3 on these layers). On a CPU with AMX or AVX512-BF16 the products of the paper's networks run
-2-4x faster (``benchmarks/update_cost.py --matmul-precision float32 bf16``); without either, oneDNN
-would emulate them, so the setting is refused there. The acting networks (the NumPy actor) and
+2.5e-3 on these layers). On a CPU with AMX or AVX512-BF16 a bare product of these shapes runs
+1.7-2.8x faster, a whole update 0.8-0.9x at batch 32-128 (small products, oneDNN's per-call cost)
+and 1.3-1.5x at batch 256-512 (``benchmarks/update_cost.py --matmul-precision float32 bf16``);
+without either instruction set oneDNN would emulate them, so the setting is refused there. The acting networks (the NumPy actor) and
 every evaluation stay float32.
 """
 
