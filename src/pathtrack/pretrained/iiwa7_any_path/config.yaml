@@ -8,6 +8,12 @@ env:
   velocity_anchor: measured
   controller: mujoco
   physics_dt: 0.002
+  integrator_steps: 1
+  integrator: null
+  setpoint_interpolation: none
+  velocity_ramp: none
+  derivative_on: error
+  energy_rule: end_of_step
   control_dt: null
   interval: 1
   observation_noise: false
@@ -19,6 +25,9 @@ env:
   terminate_at_goal: false
   goal_check: path_end
   reward: null
+  reward_action_rate_weight: 0.0
+  reward_torque_weight: 0.0
+  reward_power_weight: 0.0
   payload_kg: 0.5
   observation_terms:
   - joint_pos
@@ -37,6 +46,38 @@ env:
     n_points: null
     seed: 0
     sampler: any_path_v1
+  action_mode: direct
+  residual_scale: 0.3
+  residual_observe_ik: true
+  residual_observe_history: 0
+  residual_penalty_weight: 0.0
+  randomization:
+    enabled: false
+    payload_kg:
+    - 0.0
+    - 5.0
+    link_mass: 0.2
+    link_inertia: 0.2
+    damping_scale:
+    - 0.5
+    - 2.0
+    friction:
+    - 0.0
+    - 0.03
+    pid_gains: 0.3
+    delay_steps:
+    - 0
+    - 2
+    observation_noise: 0.005
+    observation_bias: 0.01
+    control_jitter: 0.1
+    link_offset_m: 0.0
+    link_tilt_deg: 0.0
+    weak_joint_probability: 0.0
+    weak_joint_fraction:
+    - 0.1
+    - 0.3
+    weak_joints: null
 train:
   algorithm: null
   total_steps: 600000
@@ -47,6 +88,7 @@ train:
   checkpoint_every: 50000
   save_replay_buffer: true
   torch_threads: 1
+  num_envs: 1
   backend: fast
 sac:
   learning_rate: 0.001
@@ -60,9 +102,11 @@ sac:
   - 256
   learning_starts: 2000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 8
   ent_coef: 0.001
   critic_layer_norm: true
+  zero_init_action_mean: false
+  matmul_precision: float32
 dqn:
   learning_rate: 0.0003
   learning_rate_end: null
