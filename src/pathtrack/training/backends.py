@@ -65,10 +65,10 @@ def check_backend(config: RunConfig) -> None:
 def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None) -> BaseAlgorithm | FastSAC:
     """The configured backend's algorithm with the configured (by default the paper's) hyperparameters."""
     check_backend(config)
+    if config.train.backend == "fast":
+        return FastSAC.from_config(config.sac, env, seed=config.train.seed)  # checks its matmul_precision itself
     if config.algorithm == "sac":
         check_matmul_precision(config.sac.matmul_precision)
-    if config.train.backend == "fast":
-        return FastSAC.from_config(config.sac, env, seed=config.train.seed)
     hyper = config.sac if config.algorithm == "sac" else config.dqn
     kwargs = hyper.algorithm_kwargs()
     kwargs["policy_kwargs"]["activation_fn"] = torch.nn.ReLU
