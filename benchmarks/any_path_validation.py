@@ -26,7 +26,8 @@ from pathtrack.paths import default_path
 from pathtrack.paths.distributions import make_path_distribution
 from pathtrack.pretrained import ActorTracker, load_tracker
 
-VALIDATION_SEED = 10_000_000  # train_any_path.py's
+#: The seeds of the validation paths (train_any_path.py validates on the same ones).
+VALIDATION_SEED = 10_000_000
 
 
 def validation_paths(env_config, distribution: str, count: int) -> list:
@@ -42,7 +43,8 @@ def score(env, tracker, paths) -> dict:
     metrics = [run_episode(env, tracker, seed=0, options={"path": p}).metrics() for p in paths]
     errors = np.array([m["mean_tracking_error"] for m in metrics])
     finals = np.array([m["final_distance"] for m in metrics])
-    return {"median_error": float(np.median(errors)), "p95_error": float(np.percentile(errors, 95)),
+    return {"median_error": float(np.median(errors)), "mean_error": float(np.mean(errors)),
+            "p95_error": float(np.percentile(errors, 95)),
             "max_error": float(errors.max()), "median_final": float(np.median(finals))}
 
 

@@ -28,38 +28,12 @@ from pathtrack.config import ConfigError, dump_config, load_run_config
 from pathtrack.envs import PathTrackingEnv
 from pathtrack.envs.sampled_path import benchmark_env
 from pathtrack.envs.vector_env import make_vector_env
-from pathtrack.evaluation import run_episode
-from pathtrack.paths.distributions import make_path_distribution
+from pathtrack.pretrained import ActorTracker
 from pathtrack.storage import write_json
 from pathtrack.training.fast_sac import FastSAC
 from pathtrack.training.numpy_policy import actor_from_model
 
-VALIDATION_SEED = 10_000_000
-
-
-class ActorTracker:
-    name = "policy"
-
-    def __init__(self, actor):
-        self.actor = actor
-
-    def reset(self, env):
-        pass
-
-    def act(self, obs, env):
-        return self.actor(obs)
-
-
-def validate(env, actor, paths) -> dict:
-    errors, finals = [], []
-    for path in paths:
-        ep = run_episode(env, ActorTracker(actor), seed=0, options={"path": path})
-        m = ep.metrics()
-        errors.append(m["mean_tracking_error"])
-        finals.append(m["final_distance"])
-    return {"median_error": float(np.median(errors)), "mean_error": float(np.mean(errors)),
-            "p95_error": float(np.percentile(errors, 95)), "median_final": float(np.median(finals))}
-
+from any_path_validation import score, validation_paths  # benchmarks/, the script's own folder
 
 def main() -> None:
     ap = argparse.ArgumentParser()
@@ -98,16 +72,11 @@ def main() -> None:
         env = make_vector_env(config.env, args.num_envs, nthread=args.physics_threads)
         sources = [e.path_source for e in env.envs]
     else:
-        env = PathTrackingEnv(config.env, path_source=make_path_distribution(args.distribution))
+        env = PathTrackingEnv(config.env)  # config.env.path names the distribution
         sources = [env.path_source]
     # Validation paths: the training distribution at seeds no training episode uses, from the home pose.
     eval_env = benchmark_env(config.env)
-    draw_env = PathTrackingEnv(config.env.model_copy(update={"reset_noise": 0.0}),
-                               path_source=make_path_distribution(args.distribution))
-    val_paths = []
-    for i in range(args.validation_paths):
-        draw_env.reset(seed=VALIDATION_SEED + i)
-        val_paths.append(draw_env.path)
+    val_paths = validation_paths(config.env, args.distribution, args.validation_paths)
     model = FastSAC.from_config(config.sac, env, seed=config.train.seed)
     began = time.perf_counter()
     deadline = began + 60.0 * args.minutes
@@ -121,7 +90,7 @@ def main() -> None:
         if steps >= next_eval or time.perf_counter() > deadline:
             next_eval += args.eval_every
             actor = actor_from_model(model)
-            m = validate(eval_env, actor, val_paths)
+            m = score(eval_env, ActorTracker(actor), val_paths)
             row = {"steps": steps, "wall_time_s": round(time.perf_counter() - began, 1),
                    "train_return": float(np.mean(model.episode_returns[-20:])) if model.episode_returns else float("nan"), **m}
             rows.append(row)
