@@ -256,6 +256,59 @@ def test_weak_joints_off_leave_the_draws_unchanged_and_bad_indices_are_named():
         validate(EnvConfig, {"randomization": {"weak_joint_fraction": [0.5, 0.2]}}, "env")
 
 
+def test_nominal_episodes_are_the_model_exactly_after_perturbed_ones():
+    env, draws = _draws(seed=2, episodes=40, nominal_probability=0.5)
+    nominal = [i for i, d in enumerate(draws) if d == {"delay_steps": 0, "observation_noise": 0.0, "substep_jitter": 0}]
+    assert 8 < len(nominal) < 32  # about half the episodes
+    assert "payload_kg" in draws[min(set(range(40)) - set(nominal))]  # the others still draw
+    # A nominal episode right after a perturbed one rolls out bit for bit as the unrandomised env.
+    def is_nominal(seed):
+        return env.reset(seed=seed)[1]["dynamics"].get("payload_kg") is None
+
+    nominal_seed = next(s for s in range(200) if is_nominal(s))
+    perturbed_seed = next(s for s in range(200) if not is_nominal(s))
+    action = np.full(env.action_space.shape, 0.2, dtype=np.float32)
+    env.reset(seed=perturbed_seed)
+    for _ in range(5):
+        env.step(action)  # move the perturbed arm, so anything left over from it would show
+    a, _ = env.reset(seed=nominal_seed)
+    plain = make_env(EnvConfig())
+    b, _ = plain.reset(seed=nominal_seed)
+    np.testing.assert_array_equal(a, b)
+    for _ in range(10):
+        a, ra, *_ = env.step(action)
+        b, rb, *_ = plain.step(action)
+        np.testing.assert_array_equal(a, b)
+        assert ra == rb
+    # Off leaves the draws as they were; out of range is named.
+    assert _draws(seed=11)[1] == _draws(seed=11, nominal_probability=0.0)[1]
+    with pytest.raises(ConfigError, match="nominal_probability"):
+        validate(EnvConfig, {"randomization": {"nominal_probability": 1.0}}, "env")
+
+
+def test_randomized_evaluation_scores_the_same_drawn_arms_each_time(tmp_path):
+    from pathtrack.evaluation import evaluate
+    from pathtrack.training import PolicyTracker, load_policy, train
+    from pathtrack.training.trainer import read_curve
+
+    base = ["train.total_steps=100", "train.eval_every=100", "train.eval_episodes=2", "sac.learning_starts=50",
+            "sac.buffer_size=1000", "train.save_replay_buffer=false"]
+    nominal = load_run_config("ur5_velocity_residual", base)
+    randomized = load_run_config("ur5_velocity_residual", [*base, "train.eval_dynamics=randomized"])
+    train(nominal, tmp_path / "nominal", show_progress=False)
+    train(randomized, tmp_path / "randomized", show_progress=False)
+    (row_n,), (row_r,) = read_curve(tmp_path / "nominal" / "learning_curve.csv"), read_curve(tmp_path / "randomized" / "learning_curve.csv")
+    # Same training, same policy at step 100: only the evaluated arms differ.
+    assert float(row_n["mean_tracking_error"]) != float(row_r["mean_tracking_error"])
+    # The randomized row is the policy on the run's own drawn arms, eval seeds 1_000_000 and 1_000_001.
+    env = make_env(randomized.env)
+    policy = load_policy(tmp_path / "randomized" / "best_model.zip", "sac", env)
+    again = evaluate(env, PolicyTracker(policy), episodes=2, seed=1_000_000)
+    assert again["mean_tracking_error"]["mean"] == pytest.approx(float(row_r["mean_tracking_error"]), rel=1e-6)
+    with pytest.raises(ConfigError, match="eval_dynamics 'randomized' needs env.randomization.enabled"):
+        load_run_config("ur5_velocity", ["train.eval_dynamics=randomized"])
+
+
 def test_residual_penalty_subtracts_w_times_mean_square_of_the_residual():
     rewards = {}
     for w in (0.0, 0.25):

@@ -169,6 +169,13 @@ class RandomizationConfig(_Strict):
     link_tilt_deg: float = Field(
         default=0.0, ge=0, le=10, description="Calibration: that link is turned by U(-x, x) deg about each axis (0: off)."
     )
+    nominal_probability: float = Field(
+        default=0.0,
+        ge=0,
+        lt=1,
+        description="Chance per episode that the arm is exactly the model (no draw, no noise, no delay), so a policy "
+        "also learns the arm it is evaluated on (0: every episode draws).",
+    )
     weak_joint_probability: float = Field(
         default=0.0, ge=0, le=1, description="Chance per episode that one joint's motor is weak (0: off)."
     )
@@ -603,6 +610,11 @@ class TrainConfig(_Strict):
     eval_every: int = Field(default=5000, ge=1, description="Environment steps between deterministic evaluations.")
     eval_episodes: int = Field(default=1, ge=1)
     best_metric: Literal["mean_tracking_error", "final_distance", "return"] = "mean_tracking_error"
+    eval_dynamics: Literal["nominal", "randomized"] = Field(
+        default="nominal",
+        description="Periodic evaluation (and so the best model) on the nominal arm, or on eval_episodes fixed draws "
+        "of env.randomization (the same arms at every evaluation), for a policy meant for arms that differ.",
+    )
     checkpoint_every: int = Field(default=10_000, ge=1)
     save_replay_buffer: bool = True
     torch_threads: int = Field(default=1, ge=1, le=256)
@@ -651,6 +663,14 @@ class RunConfig(_Strict):
             raise ValueError("train.algorithm 'dqn' needs env.discrete_actions: true")
         if algo == "sac" and self.env.discrete_actions:
             raise ValueError("train.algorithm 'sac' needs continuous actions (env.discrete_actions: false)")
+        return self
+
+    @model_validator(mode="after")
+    def _randomized_evaluation_has_draws(self) -> RunConfig:
+        if self.train.eval_dynamics == "randomized" and not self.env.randomization.enabled:
+            raise ValueError(
+                "train.eval_dynamics 'randomized' needs env.randomization.enabled: true (allowed otherwise: 'nominal')"
+            )
         return self
 
 

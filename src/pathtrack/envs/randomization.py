@@ -36,6 +36,10 @@ def sample_perturbation(config: RandomizationConfig, rng: np.random.Generator, b
     def around_one(f: float, n: int) -> np.ndarray:
         return rng.uniform(1.0 - f, 1.0 + f, n)
 
+    if config.nominal_probability and rng.uniform() < config.nominal_probability:
+        # Drawn only when on, so configs without it keep their exact draws.
+        return Perturbation()
+
     low, high = config.payload_kg
     payload = float(rng.uniform(low, high)) if robot_has_payload(base) else None
     calibration = {}

@@ -169,7 +169,8 @@ class Trainer:
         # Built before anything is written: a path the arm cannot track leaves no half-made run behind.
         # With domain randomisation each training episode's draw is logged beside the learning curve.
         env = make_training_env(self.config, dynamics_log=self.run.root / "dynamics.jsonl")
-        self.eval_env = envs.make_env(nominal_env_config(self.config.env))
+        randomized = self.config.train.eval_dynamics == "randomized"
+        self.eval_env = envs.make_env(self.config.env if randomized else nominal_env_config(self.config.env))
         if not resume:
             self.config = self.run.save_config(self.config)  # from now on: the run's own copy of a path file
         self.backend = make_backend(self.config, env, self.run.tensorboard_dir)

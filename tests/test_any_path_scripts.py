@@ -1,0 +1,61 @@
+"""The any-path benchmark scripts end to end at a tiny size: what they write, and their errors."""
+
+import csv
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCHMARKS = Path(__file__).parents[1] / "benchmarks"
+
+
+def _script(name: str):
+    sys.path.insert(0, str(BENCHMARKS))  # train_any_path imports its sibling any_path_validation
+    try:
+        spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+def test_train_any_path_writes_a_run_that_validation_scores(tmp_path, capsys):
+    run = tmp_path / "run"
+    _script("train_any_path").main([
+        "--config", "ur5_any_path", "--out", str(run), "--steps", "240", "--eval-every", "120", "--validation-paths", "2",
+        "--num-envs", "2", "--curriculum-steps", "1000", "sac.learning_starts=60", "sac.batch_size=16",
+        "sac.buffer_size=1000", "sac.hidden_sizes=[16,16]",
+    ])
+    with open(run / "curve.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["steps"]) for r in rows] == [120, 240]
+    assert all(0 < float(r["median_error"]) <= float(r["max_error"]) for r in rows)
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["steps"] == 240 and summary["num_envs"] == 2 and summary["gradient_steps"] == 2
+    assert summary["best_median_error"] == pytest.approx(min(float(r["median_error"]) for r in rows))
+    assert "any_path_v1" in (run / "config.yaml").read_text()
+    # The validation script loads the run, scores it on the same validation paths, and writes JSON.
+    out = tmp_path / "validation.json"
+    assert _script("any_path_validation").main([str(run), "--paths", "2", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())["results"][str(run)]
+    # Same two validation paths, same best actor: the median training recorded for it, exactly.
+    assert result["validation"]["median_error"] == pytest.approx(summary["best_median_error"], rel=1e-9)
+    assert np.isfinite(result["paper_path"]["mean_tracking_error"])
+    assert "| " + str(run) in capsys.readouterr().out
+
+
+def test_train_any_path_names_a_bad_override(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        _script("train_any_path").main(["--out", str(tmp_path / "run"), "sac.no_such_field=1"])
+    assert stop.value.code == 2 and "no_such_field" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+def test_validation_refuses_a_missing_run_in_one_line(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        _script("any_path_validation").main([str(tmp_path / "nowhere")])
+    assert stop.value.code == 2 and "nowhere" in capsys.readouterr().err
