@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
 import time
 from pathlib import Path
@@ -29,14 +30,14 @@ from pathtrack.envs import PathTrackingEnv
 from pathtrack.envs.sampled_path import benchmark_env
 from pathtrack.envs.vector_env import make_vector_env
 from pathtrack.pretrained import ActorTracker
-from pathtrack.storage import write_json
+from pathtrack.storage import write_json, write_text
 from pathtrack.training.fast_sac import FastSAC
 from pathtrack.training.numpy_policy import actor_from_model
 
 from any_path_validation import score, validation_paths  # benchmarks/, the script's own folder
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--config", default="ur5_any_path")
     ap.add_argument("--out", required=True)
     ap.add_argument("--minutes", type=float, default=55.0)
@@ -50,7 +51,7 @@ def main() -> None:
     ap.add_argument("--physics-threads", type=int, default=1, help="threads of the batched physics")
     ap.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
                     help="config overrides, e.g. 'env.observation_terms=[joint_pos,joint_vel,target_delta]' (an ablation)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
     if args.num_envs < 1:
         ap.error(f"--num-envs must be >= 1, got {args.num_envs}")
 
@@ -66,7 +67,7 @@ def main() -> None:
         config = config.model_copy(update={"sac": config.sac.model_copy(update={"gradient_steps": grad_steps})})
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "config.yaml").write_text(dump_config(config))
+    write_text(out / "config.yaml", dump_config(config))
     torch.set_num_threads(1)
     if args.num_envs > 1:
         env = make_vector_env(config.env, args.num_envs, nthread=args.physics_threads)
@@ -94,10 +95,11 @@ def main() -> None:
             row = {"steps": steps, "wall_time_s": round(time.perf_counter() - began, 1),
                    "train_return": float(np.mean(model.episode_returns[-20:])) if model.episode_returns else float("nan"), **m}
             rows.append(row)
-            with open(out / "curve.csv", "w", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(row))
-                w.writeheader()
-                w.writerows(rows)
+            table = io.StringIO()
+            writer = csv.DictWriter(table, fieldnames=list(row), lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(rows)
+            write_text(out / "curve.csv", table.getvalue())  # atomic: a killed run keeps its last curve
             print(json.dumps(row), flush=True)
             if best is None or m["median_error"] < best:
                 best = m["median_error"]

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pathtrack.storage import atomic_path
+
 FORMAT = "pathtrack-numpy-actor"
 
 
@@ -75,8 +77,9 @@ class NumpyActor:
 
     def save(self, path: str | Path) -> Path:
         path = Path(path)
-        with open(path, "wb") as fh:
-            np.savez(fh, format=np.array(FORMAT), **self.arrays())
+        with atomic_path(path, suffix=".npz") as tmp:  # a reader never sees half an actor
+            with open(tmp, "wb") as fh:
+                np.savez(fh, format=np.array(FORMAT), **self.arrays())
         return path
 
     @classmethod
