@@ -80,6 +80,38 @@ def test_any_path_v2_adds_long_paper_like_rrt_paths_and_keeps_v1_draws():
     assert all(sampler.timings == TIMINGS for _, sampler in v1.components.values())
 
 
+@pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
+def test_joint_sweeps_trace_forward_kinematics_and_are_followable(robot):
+    v2, v3 = make_path_distribution("any_path_v2"), make_path_distribution("any_path_v3")
+    assert list(v3.components) == [*v2.components, "joint_sweep"]
+    sweep = v3.components["joint_sweep"][1]
+    env = _env(robot, reset_noise=0.2, source=MixtureSampler({"joint_sweep": (1.0, sweep)}))
+    reaches = []
+    for seed in range(4):
+        env.reset(seed=seed)
+        path = env.path
+        assert path.name.startswith("joint_sweep") and np.array_equal(path.points[0], env.end_point())
+        check_reachable(path, env.kinematics.solve_ik, env.joint_positions())
+        moving = path.points[: -sweep.hold_steps]
+        assert polyline_length(moving) <= 1.1 + 1e-6
+        assert np.linalg.norm(np.diff(path.points, axis=0), axis=1).max() / env.control_dt <= 0.25 + 1e-9
+        reaches.append(np.linalg.norm(moving - moving[0], axis=1).max())
+    assert max(reaches) > 0.3  # sweeps go far from the start, which the task-space shapes of v1 rarely do
+    # The geometry is the forward kinematics of a joint-space curve: replay one draw by hand.
+    rng, q0 = np.random.default_rng(7), env.joint_positions()
+    from pathtrack.paths.sources import PathContext
+
+    context = PathContext(env.kinematics, q0, env.end_point(), env.control_dt)
+    curve, _ = sweep._geometry(rng, 10.0, context)  # longer than any sweep: the whole curve
+    rng = np.random.default_rng(7)
+    spec = env.kinematics.spec
+    q2 = np.clip(q0 + rng.uniform(-sweep.sweep_rad, sweep.sweep_rad, q0.shape), spec.lower, spec.upper)
+    q1 = np.clip(0.5 * (q0 + q2) + rng.uniform(-sweep.bend_rad, sweep.bend_rad, q0.shape), spec.lower, spec.upper)
+    np.testing.assert_allclose(curve[-1], env.kinematics.position(q2) - env.kinematics.position(q0), atol=1e-12)
+    middle = 0.25 * q0 + 0.5 * q1 + 0.25 * q2  # the Bezier at u = 1/2, sample 200 of 400 is near it
+    assert np.linalg.norm(curve[len(curve) // 2] - (env.kinematics.position(middle) - env.kinematics.position(q0))) < 0.01
+
+
 def test_shapes_have_their_length_and_start_at_the_origin():
     rng = np.random.default_rng(3)
     for name, make in SHAPES.items():

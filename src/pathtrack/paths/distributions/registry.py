@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Callable
 
-from pathtrack.paths.distributions.samplers import MixtureSampler, RRTSampler, ShapeSampler
+from pathtrack.paths.distributions.samplers import JointSweepSampler, MixtureSampler, RRTSampler, ShapeSampler
 from pathtrack.paths.registry import register_path_sampler
 
 #: Shape weights of the training mixture ``any_path_v1`` (the held-out suite mixes them differently).
@@ -52,6 +52,23 @@ def any_path_v2(curriculum_episodes: int = 0) -> MixtureSampler:
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
+#: ``any_path_v3``: v2 plus end-point paths traced by sweeping the joints (0.3-1.1 m, 0.1-0.25 m/s), so training
+#: visits the joint states long paths need (the paper's UR5 path turns the base by 2 rad).
+ANY_PATH_V3_EXTRA = {"joint_sweep": 1.5}
+
+
+def any_path_v3(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v2`` plus ``joint_sweep`` (:class:`JointSweepSampler`): a smooth sweep of every joint by up to
+    1.6 rad, its end-point curve cut at 0.3-1.1 m, peak speeds 0.1-0.25 m/s, timed ``cruise``, ``min_jerk`` or
+    ``flying_start``."""
+    components = dict(any_path_v2().components)
+    components["joint_sweep"] = (
+        ANY_PATH_V3_EXTRA["joint_sweep"],
+        JointSweepSampler(timings=("cruise", "min_jerk", "flying_start")),
+    )
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -60,6 +77,7 @@ def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
 PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v1": any_path_v1,
     "any_path_v2": any_path_v2,
+    "any_path_v3": any_path_v3,
     "lines_v1": lines_v1,
 }
 

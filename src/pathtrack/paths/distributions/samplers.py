@@ -157,6 +157,42 @@ class RRTSampler(ShapeSampler):
         return dense, moved
 
 
+class JointSweepSampler(ShapeSampler):
+    """End-point paths traced by a smooth sweep of the joints themselves, mapped through forward kinematics.
+
+    The task-space shapes start at the end point and stay within ``length`` of it, so the joint
+    states they need stay near the start pose; a long path such as the paper's UR5 RRT path asks
+    for a base turn of 2 rad and a wrist far from home. This sampler draws where the *joints*
+    go: a quadratic Bezier in joint space from the start pose through a random control pose to a
+    random goal pose (each joint moved by U(-sweep_rad, sweep_rad), the control pose by a further
+    U(-bend_rad, bend_rad)), maps it through the arm's forward kinematics, and keeps the end-point
+    curve up to the drawn length. The result is timed and checked (the IK walk) as any other shape.
+    """
+
+    def __init__(self, length: tuple[float, float] = (0.3, 1.1), speed: tuple[float, float] = (0.1, 0.25),
+                 sweep_rad: float = 1.6, bend_rad: float = 0.4, **kwargs) -> None:
+        super().__init__("line", length=length, speed=speed, **kwargs)
+        if not (sweep_rad > 0 and bend_rad >= 0):
+            raise ValueError(f"joint_sweep sampler: need sweep_rad > 0 and bend_rad >= 0, got {sweep_rad}, {bend_rad}")
+        self.shape = "joint_sweep"
+        self.sweep_rad = float(sweep_rad)
+        self.bend_rad = float(bend_rad)
+
+    def _geometry(self, rng: np.random.Generator, length: float, context: PathContext) -> tuple[np.ndarray, tuple]:
+        spec = context.kinematics.spec
+        q0 = np.asarray(context.q_start, dtype=float)
+        q2 = np.clip(q0 + rng.uniform(-self.sweep_rad, self.sweep_rad, q0.shape), spec.lower, spec.upper)
+        q1 = np.clip(0.5 * (q0 + q2) + rng.uniform(-self.bend_rad, self.bend_rad, q0.shape), spec.lower, spec.upper)
+        u = np.linspace(0.0, 1.0, 400)[:, None]
+        joints = (1 - u) ** 2 * q0 + 2 * u * (1 - u) * q1 + u**2 * q2
+        curve = np.array([context.kinematics.position(q) for q in joints]) - context.kinematics.position(q0)
+        arc = cumulative_arc_length(curve)
+        if arc[-1] < 0.05:
+            raise PathSamplingError("joint sweep moves the end point less than 5 cm")
+        keep = int(np.searchsorted(arc, min(length, arc[-1]))) + 1
+        return curve[:keep], ()
+
+
 def _densify(waypoints: np.ndarray, n: int) -> np.ndarray:
     from pathtrack.paths.resample import resample_polyline
 
