@@ -5,7 +5,9 @@
 # other half draw narrow dynamics (payload 0-5 kg, link masses/inertias +-10 %, damping x0.7-1.5, friction 0-1 %, PID
 # gains +-30 %, jitter +-5 %), 0-1 step of delay, the forearm's calibration +-1 cm / +-1 deg, and in 40 % of them a weak
 # elbow or wrist-1 motor (10-30 %). The best model is chosen on ten fixed draws of this same mixture
-# (train.eval_dynamics: randomized), never on the mismatch conditions `pathtrack robustness` reports.
+# (train.eval_dynamics: randomized), never on the mismatch conditions `pathtrack robustness` reports. Measured (100k
+# steps, 17 min on a shared machine): weak joint 15.2 mm (IK 59.4), delay 89.7 mm final (IK 182.5), but 12.2 mm on
+# nominal physics (IK 0.8): docs/robustness.md.
 name: ur5_velocity_residual_mixture
 env:
   robot: ur5
