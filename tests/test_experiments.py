@@ -184,3 +184,23 @@ def test_the_paper_values_are_keyed_by_registered_cells():
         assert set(table) <= cell_keys
     for table in (paper.PAYLOAD_TRACKING_ERROR, paper.PAYLOAD_FINAL_DISTANCE):
         assert {key for key, _ in table} <= cell_keys
+
+
+def _interrupted_first(task: CellTask):
+    """A stand-in cell (module level, so a spawned worker can import it): the first one is interrupted."""
+    from pathlib import Path
+
+    from pathtrack.experiments.cells import CellOutcome
+
+    Path(task.run_dir).mkdir(parents=True)  # marks that this cell was started
+    return CellOutcome(task.key, task.seed, status="interrupted" if task.seed == 0 else "trained")
+
+
+def test_a_pool_worker_whose_cell_was_interrupted_starts_no_other(tmp_path):
+    # A killed driver forwards SIGTERM to its workers, but a worker already holds its next task:
+    # once interrupted, a worker must not begin training that one after the signal.
+    tasks = [CellTask("cell", seed, str(tmp_path / f"seed{seed}"), config={}) for seed in range(3)]
+    results = list(LocalExecutor(workers=1, in_process=False).run(tasks, _interrupted_first))
+    assert sorted((t.seed, o.status, e) for t, o, e in results) == [(0, "interrupted", None), (1, "interrupted", None),
+                                                                     (2, "interrupted", None)]
+    assert [p.name for p in sorted(tmp_path.iterdir())] == ["seed0"]  # seeds 1 and 2 never started

@@ -64,7 +64,7 @@ class LocalExecutor:
             os.environ[k] = v or "1"
         try:
             pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=get_context("spawn"))
-            futures = {pool.submit(fn, task): task for task in tasks}
+            futures = {pool.submit(_run_in_worker, fn, task): task for task in tasks}
         finally:
             for k, v in saved.items():
                 if v is None:
@@ -95,6 +95,26 @@ class LocalExecutor:
             signal.signal(signal.SIGTERM, previous_term)
             # Queued cells are dropped; running ones finish their checkpoint first.
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+#: Set in a pool worker once one of its cells was interrupted (see :func:`_run_in_worker`).
+_worker_stopped = False
+
+
+def _run_in_worker(fn, task) -> CellOutcome:
+    """A pool worker's task. Once a cell of this worker was interrupted it starts no other.
+
+    The pool hands each worker its next task before the current one ends; a ``kill`` of the driver
+    forwards SIGTERM to the workers and then cancels the queue, but the task already handed over
+    would begin training after the signal, with no one left to stop it.
+    """
+    global _worker_stopped
+    if _worker_stopped:
+        return CellOutcome(task.key, task.seed, status="interrupted")
+    outcome = fn(task)
+    if getattr(outcome, "status", None) == "interrupted":
+        _worker_stopped = True
+    return outcome
 
 
 def _call(fn, task) -> Result:
