@@ -516,8 +516,7 @@ class FastSAC:
         """
         if hasattr(env, "num_envs"):
             return self._learn_vector(env, total_timesteps, callback)
-        hp = self.hyper
-        starts, freq, grad_steps = hp["learning_starts"], hp["train_freq"], hp["gradient_steps"]
+        starts = self.hyper["learning_starts"]
         if self._obs is None:
             self._begin_episode(env)
         rng, actor, buf = self.rng, self.numpy_actor, self.replay_buffer
@@ -539,11 +538,7 @@ class FastSAC:
                 self._begin_episode(env)
             else:
                 self._obs = next_obs
-            if self.num_timesteps > starts and self.num_timesteps % freq == 0:
-                if hp["learning_rate_end"] is not None:
-                    self._set_learning_rate(total_timesteps)
-                for _ in range(grad_steps):
-                    self.update()
+            self._update_if_due(self.num_timesteps, total_timesteps)
             if callback is not None and not callback(self.num_timesteps):
                 break
         return self
@@ -560,8 +555,7 @@ class FastSAC:
         ``(seed, episode index)``; later episodes continue each environment's own random stream.
         Resuming starts N fresh episodes (the exact mid-episode resume is for one environment).
         """
-        hp = self.hyper
-        starts, freq, grad_steps = hp["learning_starts"], hp["train_freq"], hp["gradient_steps"]
+        starts = self.hyper["learning_starts"]
         n = venv.num_envs
         if getattr(self, "_vec_obs", None) is None or len(self._vec_obs) != n:
             seeds = [self._episode_seed(self.episode_index + i) for i in range(n)]
@@ -593,14 +587,20 @@ class FastSAC:
                 self._vec_returns[i] = 0.0
                 self.episode_index += 1
             self._vec_obs = next_obs
-            if self.num_timesteps > starts and (self.num_timesteps // n) % freq == 0:
-                if hp["learning_rate_end"] is not None:
-                    self._set_learning_rate(total_timesteps)
-                for _ in range(grad_steps):
-                    self.update()
+            self._update_if_due(self.num_timesteps // n, total_timesteps)
             if callback is not None and not callback(self.num_timesteps):
                 break
         return self
+
+    def _update_if_due(self, env_steps: int, total_timesteps: int) -> None:
+        """SB3's trigger: past ``learning_starts`` timesteps, every ``train_freq``-th env (or vector) step does
+        ``gradient_steps`` updates."""
+        hp = self.hyper
+        if self.num_timesteps > hp["learning_starts"] and env_steps % hp["train_freq"] == 0:
+            if hp["learning_rate_end"] is not None:
+                self._set_learning_rate(total_timesteps)
+            for _ in range(hp["gradient_steps"]):
+                self.update()
 
     def _set_learning_rate(self, total_timesteps: int) -> None:
         """SB3's ``LinearSchedule(learning_rate, learning_rate_end, 1.0)`` at progress ``num_timesteps / total``."""
