@@ -34,7 +34,6 @@ env:
   - joint_vel
   - joint_vel_ref
   - target_delta
-  - path_window
   - path_velocity
   - prev_action
   target_scale: 10.0
@@ -50,6 +49,7 @@ env:
   residual_scale: 0.3
   residual_observe_ik: true
   residual_observe_history: 0
+  residual_penalty_weight: 0.0
   randomization:
     enabled: false
     payload_kg:
@@ -72,6 +72,12 @@ env:
     control_jitter: 0.1
     link_offset_m: 0.0
     link_tilt_deg: 0.0
+    nominal_probability: 0.0
+    weak_joint_probability: 0.0
+    weak_joint_fraction:
+    - 0.1
+    - 0.3
+    weak_joints: null
 train:
   algorithm: null
   total_steps: 600000
@@ -79,6 +85,7 @@ train:
   eval_every: 10000
   eval_episodes: 1
   best_metric: mean_tracking_error
+  eval_dynamics: nominal
   checkpoint_every: 50000
   save_replay_buffer: true
   torch_threads: 1
@@ -99,6 +106,8 @@ sac:
   gradient_steps: 8
   ent_coef: 0.001
   critic_layer_norm: true
+  zero_init_action_mean: false
+  matmul_precision: bf16
 dqn:
   learning_rate: 0.0003
   learning_rate_end: null
