@@ -309,6 +309,32 @@ def test_randomized_evaluation_scores_the_same_drawn_arms_each_time(tmp_path):
         load_run_config("ur5_velocity", ["train.eval_dynamics=randomized"])
 
 
+def test_residual_deadband_sends_small_outputs_as_exactly_zero_and_keeps_the_full_range():
+    from pathtrack.envs.residual import soft_threshold
+
+    d = np.float32(0.05)
+    a = np.array([0.0, 0.03, -0.05, 0.525, -1.0, 1.0], dtype=np.float32)
+    np.testing.assert_allclose(soft_threshold(a, d), [0.0, 0.0, 0.0, 0.5, -1.0, 1.0], atol=1e-7)
+    # Within the band the residual env is the IK exactly: bit for bit the zero-residual rollout.
+    plain = make_env(EnvConfig(action_mode="residual", residual_scale=0.5))
+    banded = make_env(EnvConfig(action_mode="residual", residual_scale=0.5, residual_deadband=0.05,
+                                residual_penalty_weight=1.0))
+    plain.reset(seed=4)
+    banded.reset(seed=4)
+    small = np.array([0.04, -0.049, 0.0, 0.02, -0.03, 0.01], dtype=np.float32)
+    for _ in range(15):
+        a, ra, *_ = plain.step(np.zeros(6, dtype=np.float32))
+        b, rb, _, _, info = banded.step(small)
+        np.testing.assert_array_equal(a, b)
+        assert ra == rb and info["residual_penalty"] == 0.0  # nothing sent, nothing paid
+    # Beyond it, the command is the IK's plus the shrunk residual, and the penalty is on what was sent.
+    _, _, _, _, info = banded.step(np.full(6, 0.525, dtype=np.float32))
+    np.testing.assert_allclose(info["applied_action"], np.clip(info["ik_action"] + 0.5 * 0.5, -1, 1), atol=1e-6)
+    assert info["residual_penalty"] == pytest.approx(0.25, rel=1e-6)  # 1.0 * mean(0.5^2)
+    with pytest.raises(ConfigError, match="residual_deadband"):
+        validate(EnvConfig, {"residual_deadband": 1.0}, "env")
+
+
 def test_residual_penalty_subtracts_w_times_mean_square_of_the_residual():
     rewards = {}
     for w in (0.0, 0.25):

@@ -329,6 +329,14 @@ class EnvConfig(_Strict):
     residual_observe_history: int = Field(
         default=0, ge=0, le=4, description="Residual mode: append the last k commands sent to the arm (newest first)."
     )
+    residual_deadband: float = Field(
+        default=0.0,
+        ge=0,
+        lt=1,
+        description="Residual mode: policy outputs within +-d are sent as exactly zero, larger ones shrink towards it "
+        "(sign(a) * (|a| - d) / (1 - d), so +-1 stays reachable); 0: off. Lets the residual be exactly the IK where "
+        "the IK is right, which the actor's mean alone never is.",
+    )
     residual_penalty_weight: float = Field(
         default=0.0,
         ge=0,

@@ -95,7 +95,9 @@ def build_contract(config: RunConfig, env, source: dict | None = None) -> dict:
     if action_mode == "residual":
         action["residual"] = {
             "scale": cfg.residual_scale,
-            "command": "a_total = clip(a_ik + residual_scale * a_policy, -1, 1), applied as above",
+            "deadband": cfg.residual_deadband,
+            "command": "a_total = clip(a_ik + residual_scale * a_policy, -1, 1), applied as above"
+            + (", where a_policy is first sign(a) * max(|a| - deadband, 0) / (1 - deadband)" if cfg.residual_deadband else ""),
             "ik": "dq = J^T (J J^T + 0.01^2 I)^-1 (p*_{t+1} - f(q_from)), damped least squares on the nominal "
             "kinematic model f, J = df/dq at q_from, p*_{t+1} the path point due after this step, "
             + (

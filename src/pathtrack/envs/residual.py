@@ -9,7 +9,11 @@ what the IK is about to do and learns only what the IK's model gets wrong. With 
 it also sees the last k commands sent to the arm (``command_history``, newest first): under an
 actuation delay those are the commands still on their way, which a policy without memory
 cannot otherwise know. With ``penalty_weight = w`` each step's reward loses ``w * mean(a^2)``, so the
-learned residual has a reason to stay at zero where the IK is right (its nominal precision).
+learned residual has a reason to stay at zero where the IK is right (its nominal precision). With
+``deadband = d`` the policy's output first goes through :func:`soft_threshold`: within +-d it is
+sent as exactly zero (the actor's mean is never exactly zero, and a few hundredths of the bound
+every step cost millimetres), beyond it shrinks towards zero so that +-1 stays reachable; the
+penalty is on what is sent.
 """
 
 from __future__ import annotations
@@ -20,6 +24,12 @@ from gymnasium import spaces
 
 from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import ConfigError
+
+
+def soft_threshold(residual: np.ndarray, deadband: np.float32) -> np.ndarray:
+    """``sign(a) * max(|a| - d, 0) / (1 - d)``: exactly zero within the dead band, +-1 still reachable."""
+    shrunk = np.maximum(np.abs(residual) - deadband, np.float32(0.0)) / (np.float32(1.0) - deadband)
+    return (np.sign(residual) * shrunk).astype(np.float32)
 
 
 class ResidualIKAction(gym.Wrapper):
@@ -33,6 +43,7 @@ class ResidualIKAction(gym.Wrapper):
         history: int = 0,
         ik: JacobianIKTracker | None = None,
         penalty_weight: float = 0.0,
+        deadband: float = 0.0,
     ) -> None:
         super().__init__(env)
         base = env.unwrapped
@@ -47,6 +58,9 @@ class ResidualIKAction(gym.Wrapper):
         if penalty_weight < 0:
             raise ConfigError(f"env.residual_penalty_weight must be >= 0, got {penalty_weight}")
         self.penalty_weight = float(penalty_weight)
+        if not 0 <= deadband < 1:
+            raise ConfigError(f"env.residual_deadband must be in [0, 1), got {deadband}")
+        self.deadband = np.float32(deadband)
         if history < 0:
             raise ConfigError(f"env.residual_observe_history must be >= 0, got {history}")
         inner_terms = tuple(env.get_wrapper_attr("observation_terms"))
@@ -71,6 +85,8 @@ class ResidualIKAction(gym.Wrapper):
         residual = np.asarray(action, dtype=np.float32).reshape(-1)
         if residual.shape != self._ik_action.shape:
             raise ValueError(f"action must have shape {self._ik_action.shape}, got {np.shape(action)}")
+        if self.deadband:
+            residual = soft_threshold(residual, self.deadband)
         applied = np.clip(self._ik_action + self.scale * residual, -1.0, 1.0)
         obs, reward, terminated, truncated, info = self.env.step(applied)
         if self.history:
