@@ -59,3 +59,20 @@ def test_validation_refuses_a_missing_run_in_one_line(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
         _script("any_path_validation").main([str(tmp_path / "nowhere")])
     assert stop.value.code == 2 and "nowhere" in capsys.readouterr().err
+
+
+def test_coverage_script_retimes_the_papers_path_and_measures_the_joint_envelope(tmp_path):
+    out = tmp_path / "coverage.json"
+    assert _script("any_path_coverage").main(["ur5_any_path", "--paths", "3", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    timing = {row["timing"]: row for row in result["timing"]}
+    assert len(timing) == 12 and timing["as published"]["points"] == 100  # the paper's UR5 path
+    assert all(row["jacobian_ik"] < 0.005 for row in timing.values())  # IK follows every re-timing
+    cov = result["coverage"]
+    low, high = np.array(cov["training_joint_p01"]), np.array(cov["training_joint_p99"])
+    assert low.shape == (6,) and np.all(low <= high)
+    assert 0 <= cov["steps_outside"] <= cov["steps"] + 1
+    assert (cov["first_step_outside"] is None) == (cov["steps_outside"] == 0)
+    with pytest.raises(SystemExit) as stop:
+        _script("any_path_coverage").main(["ur5_any_path", "--distribution", "no_such_mix"])
+    assert stop.value.code == 2
