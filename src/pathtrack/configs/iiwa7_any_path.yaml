@@ -1,12 +1,14 @@
 # iiwa 7, velocity control, one general tracker for any path: trained on the any_path_v1 distribution (lines, arcs,
-# circles, helices, figure eights, splines, wavy lines, RRT paths), observing a look-ahead window of the path.
-# Fast backend, LayerNorm critics. `pathtrack train iiwa7_any_path` or benchmarks/train_any_path.py (wall-clock budget); docs/any-path.md.
+# circles, helices, figure eights, splines, wavy lines, RRT paths), observing the point due now, the path's velocity
+# and the previous action (no look-ahead window, as the UR5's). Fast backend, LayerNorm critics; the shipped tracker also
+# used 8 batched envs and sac.matmul_precision=bf16. `pathtrack train iiwa7_any_path` or benchmarks/train_any_path.py
+# (wall-clock budget); docs/any-path.md.
 name: iiwa7_any_path
 env:
   robot: iiwa7
   control_mode: velocity
   controller: mujoco
-  observation_terms: [joint_pos, joint_vel, joint_vel_ref, target_delta, path_window, path_velocity, prev_action]
+  observation_terms: [joint_pos, joint_vel, joint_vel_ref, target_delta, path_velocity, prev_action]
   terminal_reward: false
   terminate_at_goal: false
   reset_noise: 0.2

@@ -34,7 +34,6 @@ env:
   - joint_vel
   - joint_vel_ref
   - target_delta
-  - path_window
   - path_velocity
   - prev_action
   target_scale: 10.0
@@ -73,6 +72,7 @@ env:
     control_jitter: 0.1
     link_offset_m: 0.0
     link_tilt_deg: 0.0
+    nominal_probability: 0.0
     weak_joint_probability: 0.0
     weak_joint_fraction:
     - 0.1
@@ -85,6 +85,7 @@ train:
   eval_every: 10000
   eval_episodes: 1
   best_metric: mean_tracking_error
+  eval_dynamics: nominal
   checkpoint_every: 50000
   save_replay_buffer: true
   torch_threads: 1
@@ -106,7 +107,7 @@ sac:
   ent_coef: 0.001
   critic_layer_norm: true
   zero_init_action_mean: false
-  matmul_precision: float32
+  matmul_precision: bf16
 dqn:
   learning_rate: 0.0003
   learning_rate_end: null
