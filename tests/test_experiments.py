@@ -199,8 +199,11 @@ def _interrupted_first(task: CellTask):
 def test_a_pool_worker_whose_cell_was_interrupted_starts_no_other(tmp_path):
     # A killed driver forwards SIGTERM to its workers, but a worker already holds its next task:
     # once interrupted, a worker must not begin training that one after the signal.
-    tasks = [CellTask("cell", seed, str(tmp_path / f"seed{seed}"), config={}) for seed in range(3)]
-    results = list(LocalExecutor(workers=1, in_process=False).run(tasks, _interrupted_first))
-    assert sorted((t.seed, o.status, e) for t, o, e in results) == [(0, "interrupted", None), (1, "interrupted", None),
-                                                                     (2, "interrupted", None)]
-    assert [p.name for p in sorted(tmp_path.iterdir())] == ["seed0"]  # seeds 1 and 2 never started
+    # In process (one worker), a signal stops only the running cell's training: the loop must not go on.
+    for in_process in (False, True):
+        root = tmp_path / f"in_process_{in_process}"
+        tasks = [CellTask("cell", seed, str(root / f"seed{seed}"), config={}) for seed in range(3)]
+        results = list(LocalExecutor(workers=1, in_process=in_process).run(tasks, _interrupted_first))
+        assert sorted((t.seed, o.status, e) for t, o, e in results) == [(0, "interrupted", None), (1, "interrupted", None),
+                                                                         (2, "interrupted", None)]
+        assert [p.name for p in sorted(root.iterdir())] == ["seed0"]  # seeds 1 and 2 never started

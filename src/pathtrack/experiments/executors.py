@@ -53,8 +53,14 @@ class LocalExecutor:
 
     def run(self, tasks: Sequence[CellTask], fn: Callable[[CellTask], CellOutcome] = run_cell) -> Iterator[Result]:
         if self.in_process:
+            stopped = False  # after an interrupted cell (Ctrl-C, SIGTERM) start no other, as the pool's workers
             for task in tasks:
-                yield _call(fn, task)
+                if stopped:
+                    yield task, CellOutcome(task.key, task.seed, status="interrupted"), None
+                    continue
+                result = _call(fn, task)
+                stopped = result[1] is not None and result[1].status == "interrupted"
+                yield result
             return
         # spawn: a fresh interpreter per worker, no inherited torch/MuJoCo state or threads. The
         # workers read OMP/MKL thread counts from the environment they start with (before torch is
