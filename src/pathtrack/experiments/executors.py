@@ -10,6 +10,7 @@ on a filesystem that every node sees (give ``--out`` a shared path).
 
 from __future__ import annotations
 
+import functools
 import os
 import signal
 import socket
@@ -53,14 +54,9 @@ class LocalExecutor:
 
     def run(self, tasks: Sequence[CellTask], fn: Callable[[CellTask], CellOutcome] = run_cell) -> Iterator[Result]:
         if self.in_process:
-            stopped = False  # after an interrupted cell (Ctrl-C, SIGTERM) start no other, as the pool's workers
+            gate = _StopAfterInterrupt()  # this run's own: a later run in this process starts afresh
             for task in tasks:
-                if stopped:
-                    yield task, CellOutcome(task.key, task.seed, status="interrupted"), None
-                    continue
-                result = _call(fn, task)
-                stopped = result[1] is not None and result[1].status == "interrupted"
-                yield result
+                yield _call(functools.partial(gate, fn), task)
             return
         # spawn: a fresh interpreter per worker, no inherited torch/MuJoCo state or threads. The
         # workers read OMP/MKL thread counts from the environment they start with (before torch is
@@ -103,24 +99,31 @@ class LocalExecutor:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
-#: Set in a pool worker once one of its cells was interrupted (see :func:`_run_in_worker`).
-_worker_stopped = False
+class _StopAfterInterrupt:
+    """Runs cells one after another; once one was interrupted (Ctrl-C, SIGTERM), it starts no other.
+
+    A signal stops only the running cell's training. In process the loop would go on to the next
+    cell; in a pool the worker already holds its next task (a ``kill`` of the driver forwards
+    SIGTERM, then cancels only the queue), which would begin training with no one left to stop it.
+    """
+
+    def __init__(self) -> None:
+        self.stopped = False
+
+    def __call__(self, fn, task) -> CellOutcome:
+        if self.stopped:
+            return CellOutcome(task.key, task.seed, status="interrupted")
+        outcome = fn(task)
+        self.stopped = getattr(outcome, "status", None) == "interrupted"
+        return outcome
+
+
+#: One per pool worker process (module state lives as long as the worker).
+_worker_gate = _StopAfterInterrupt()
 
 
 def _run_in_worker(fn, task) -> CellOutcome:
-    """A pool worker's task. Once a cell of this worker was interrupted it starts no other.
-
-    The pool hands each worker its next task before the current one ends; a ``kill`` of the driver
-    forwards SIGTERM to the workers and then cancels the queue, but the task already handed over
-    would begin training after the signal, with no one left to stop it.
-    """
-    global _worker_stopped
-    if _worker_stopped:
-        return CellOutcome(task.key, task.seed, status="interrupted")
-    outcome = fn(task)
-    if getattr(outcome, "status", None) == "interrupted":
-        _worker_stopped = True
-    return outcome
+    return _worker_gate(fn, task)
 
 
 def _call(fn, task) -> Result:
