@@ -240,7 +240,7 @@ def cmd_reproduce(args) -> int:
 
     executor = make_executor(args.executor, workers=args.workers, address=args.address)
     result = reproduce(args.experiments, seeds=args.seeds, budget=args.budget, out=args.out, executor=executor,
-                       overrides=args.set)
+                       overrides=args.set, import_from=args.import_from)
     print(
         f"{len(result.outcomes)} cell runs in {result.wall_time_s / 60:.1f} min: {result.count('trained')} trained, "
         f"{result.count('resumed')} resumed, {result.count('reused')} reused, {len(result.interrupted)} interrupted, "
@@ -420,6 +420,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="change every cell the same way, e.g. --set sac.critic_layer_norm=true (repeatable; the store "
                         "defaults to results/BUDGET+KEY=VALUE, the report says so)")
+    p.add_argument("--import", dest="import_from", default=None, metavar="DIR",
+                   help="an earlier report's cells/ folder (e.g. docs/results/paper/cells): its finished cells "
+                        "(configs, curves, evaluations; no models) join the store and are not trained again")
     p.set_defaults(func=cmd_reproduce)
     p = sub.add_parser("export", help="export a run's policy to ONNX or NumPy, with its observation/action contract")
     p.add_argument("run", help="run directory (its best model if kept, else the final one)")

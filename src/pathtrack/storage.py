@@ -42,5 +42,11 @@ def write_text(target: str | Path, text: str) -> Path:
     return Path(target)
 
 
+def write_bytes(target: str | Path, data: bytes) -> Path:
+    with atomic_path(target) as tmp:
+        tmp.write_bytes(data)
+    return Path(target)
+
+
 def write_json(target: str | Path, data: Any) -> Path:
     return write_text(target, json.dumps(data, indent=2, sort_keys=True, default=float) + "\n")

@@ -5,6 +5,11 @@ takes a picklable :class:`CellTask` and needs nothing but the run store on disk,
 the cache. A cell whose model is finished is not trained again; one with a checkpoint resumes;
 evaluations already written are kept. Every file is written atomically, so a kill at any moment
 leaves a store that the next call completes.
+
+A cell's *record* (:func:`archive_cell`: its config, learning curve and evaluations, no model or
+replay buffer; a few tens of kB) is all a report reads. A record imported into a store
+(:func:`import_cell`) counts as done, so a reproduction spread over several machines or sessions
+keeps every finished cell in git without keeping a model.
 """
 
 from __future__ import annotations
@@ -19,10 +24,10 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from pathtrack.config import ConfigError, RunConfig, dump_config, validate
-from pathtrack.storage import write_json
+from pathtrack.storage import write_bytes, write_json
 from pathtrack.training.evaluate_run import evaluate_policy
 from pathtrack.training.run_dir import RunDirectory
-from pathtrack.training.trainer import TrainingInterrupted, train
+from pathtrack.training.trainer import TrainingInterrupted, read_curve, train
 
 NOMINAL = "nominal"
 
@@ -67,16 +72,17 @@ def evaluation_file(run_dir: Path, variant: str) -> Path:
     return run_dir / "evaluations" / f"{variant}.json"
 
 
-def cell_state(run: RunDirectory, config: RunConfig) -> str:
-    """``new``, ``finished``, ``partial`` (has a checkpoint) or ``empty`` (started, killed before a checkpoint).
+def cell_state(run: RunDirectory, config: RunConfig, variants: tuple[str, ...] = (NOMINAL,)) -> str:
+    """``new``, ``finished``, ``partial`` (has a checkpoint), ``evaluated`` (a record without a model
+    whose ``variants`` are all evaluated, see :func:`import_cell`) or ``empty`` (started, killed before
+    a checkpoint).
 
     A run directory made with another configuration is refused: reusing it would mix two experiments.
     """
     if not run.config_file.is_file():
         return "new"
-    saved = run.load_config()
-    if dump_config(saved) != dump_config(config):
-        diff = _differing_fields(saved.model_dump(mode="json"), config.model_dump(mode="json"))
+    diff = config_difference(run, config)
+    if diff:
         raise ConfigError(
             f"{run.root} holds a run made with another configuration (differs in {', '.join(diff[:6])}); "
             "move it away, or write this reproduction to another --out"
@@ -85,7 +91,17 @@ def cell_state(run: RunDirectory, config: RunConfig) -> str:
         return "finished"
     if run.latest_checkpoint() is not None:
         return "partial"
+    if all(evaluation_file(run.root, v).is_file() for v in variants):
+        return "evaluated"
     return "empty"
+
+
+def config_difference(run: RunDirectory, config: RunConfig) -> list[str]:
+    """The fields in which the run's saved configuration differs from ``config`` (empty: the same run)."""
+    saved = run.load_config()
+    if dump_config(saved) == dump_config(config):
+        return []
+    return _differing_fields(saved.model_dump(mode="json"), config.model_dump(mode="json")) or ["(formatting)"]
 
 
 def _differing_fields(a: dict, b: dict, prefix: str = "") -> list[str]:
@@ -124,14 +140,19 @@ def run_cell(task: CellTask) -> CellOutcome:
         return _run_cell_locked(task, config)
 
 
+def task_variants(task: CellTask) -> tuple[str, ...]:
+    """The evaluations a task writes: nominal physics, then each payload."""
+    return tuple(variant_name(p) for p in (None, *task.payloads_kg))
+
+
 def _run_cell_locked(task: CellTask, config: RunConfig) -> CellOutcome:
     run = RunDirectory(Path(task.run_dir))
-    state = cell_state(run, config)
+    state = cell_state(run, config, task_variants(task))
     outcome = CellOutcome(task.key, task.seed, status="reused")
     if state == "empty":
         shutil.rmtree(run.root)  # nothing worth keeping: no checkpoint was written
         state = "new"
-    if state != "finished":
+    if state not in ("finished", "evaluated"):
         try:
             result = train(config, run.root, resume=state == "partial", show_progress=False)
         except TrainingInterrupted as stop:
@@ -157,9 +178,55 @@ def _run_cell_locked(task: CellTask, config: RunConfig) -> CellOutcome:
 
 def _trained_steps(run: RunDirectory) -> int:
     latest = run.latest_checkpoint()
-    if latest is None:
-        return 0
+    if latest is None:  # an imported record: its learning curve's last row, else the configured length
+        rows = read_curve(run.curve_file)
+        return int(rows[-1]["steps"]) if rows else run.load_config().train.total_steps
     return int(json.loads((latest / "state.json").read_text())["steps"])
+
+
+#: What a cell's record keeps (relative to its run directory): all a report reads, no model.
+RECORD_FILES = ("config.yaml", "learning_curve.csv")
+RECORD_DIRS = ("evaluations", "path")  # path/: the path file a run trained on, when env.path.kind is 'file'
+
+
+def is_complete(run_dir: Path, variants: tuple[str, ...]) -> bool:
+    return all(evaluation_file(run_dir, v).is_file() for v in variants)
+
+
+def archive_cell(run_dir: Path, dest: Path) -> None:
+    """Copy a finished cell's record (config, learning curve, evaluations) to ``dest``, atomically per file."""
+    for name in RECORD_FILES:
+        if (run_dir / name).is_file():
+            write_bytes(dest / name, (run_dir / name).read_bytes())
+    for folder in RECORD_DIRS:
+        for f in sorted(p for p in (run_dir / folder).glob("*") if p.is_file()):
+            write_bytes(dest / folder / f.name, f.read_bytes())
+
+
+def import_cell(record_dir: Path, task: CellTask) -> str | None:
+    """Bring an archived record into the task's (absent) run directory, so the cell is not trained again.
+
+    Returns None when imported, else why not: the store already holds the cell, the record is
+    incomplete, or it was made with another configuration (then it must be trained anew).
+    """
+    run_dir = Path(task.run_dir)
+    if run_dir.exists():
+        return "the store already holds it"
+    record = RunDirectory(record_dir)
+    if not record.config_file.is_file() or not is_complete(record_dir, task_variants(task)):
+        return "the record is incomplete"
+    config: RunConfig = validate(RunConfig, task.config, f"cell {task.key}")
+    try:
+        diff = config_difference(record, config)
+    except ConfigError as err:
+        return f"its config is unreadable ({err})"
+    if diff:
+        return f"its config differs in {', '.join(diff[:6])}"
+    staging = run_dir.with_name(run_dir.name + ".importing")
+    shutil.rmtree(staging, ignore_errors=True)
+    archive_cell(record_dir, staging)
+    staging.rename(run_dir)  # the cell appears whole or not at all
+    return None
 
 
 def evaluate_cell(run: RunDirectory, config: RunConfig, payload_kg: float | None, episodes: int) -> dict:

@@ -2,7 +2,9 @@
 
 The run store (``OUT/runs/CELL/seedK``) is the cache: finished cells are reused, partial ones
 resume from their checkpoint, evaluations already written are kept. The same call on a
-finished store only rewrites the report.
+finished store only rewrites the report. The report keeps each finished cell's record
+(``report/cells/``; no models), which ``--import`` brings back into an empty store on another
+machine or in a later session.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from typing import Callable, Iterable
 from pathtrack.config import ConfigError, load_run_config
 from pathtrack.experiments.aggregate import seed_dir
 from pathtrack.experiments.budgets import Budget, get_budget
-from pathtrack.experiments.cells import CellOutcome, CellTask, run_cell
+from pathtrack.experiments.cells import CellOutcome, CellTask, import_cell, run_cell
 from pathtrack.experiments.executors import Executor, LocalExecutor
 from pathtrack.experiments.registry import Experiment, plan_cells, select
 from pathtrack.storage import write_json
@@ -104,11 +106,15 @@ def reproduce(
     log: Callable[[str], None] | None = None,
     task_fn: Callable[[CellTask], CellOutcome] = run_cell,
     overrides: Iterable[str] = (),
+    import_from: str | Path | None = None,
 ) -> ReproduceResult:
     """Train and evaluate every cell the named experiments need, then write ``OUT/report/README.md``.
 
     ``overrides`` (``--set``) change every cell the same way, e.g. ``["sac.critic_layer_norm=true"]``,
     to try a variant on the paper's whole grid; they go into the store's name and the report.
+    ``import_from`` is an earlier report's ``cells/`` folder (e.g. ``docs/results/paper/cells``):
+    the cell records there whose config matches are copied into the store and not trained again.
+    An interrupted call still writes the report, marked partial, from the cells finished so far.
     """
     experiments = select(names)
     overrides = check_user_overrides(overrides, experiments)
@@ -122,6 +128,8 @@ def reproduce(
     log = log or (lambda msg: print(msg, file=sys.stderr, flush=True))
 
     tasks = build_tasks(experiments, seeds, chosen, runs_root, overrides)
+    if import_from is not None:
+        _import_records(Path(import_from), tasks, runs_root, log)
     result = ReproduceResult(out, chosen.name, [e.name for e in experiments])
     write_json(out / "manifest.json", {"experiments": result.experiments, "seeds": seeds, "budget": chosen.name,
                                        "overrides": list(overrides),
@@ -140,13 +148,33 @@ def reproduce(
             log(f"[{i}/{len(tasks)}] {task.label}: {_describe(outcome)}")
     finally:
         result.wall_time_s = time.perf_counter() - started
-    if write_report and not result.interrupted:
+    if write_report:
         from pathtrack.reports.reproduction import write_reproduction_report
 
         result.report = write_reproduction_report(out, experiments, seeds, chosen, wall_time_s=result.wall_time_s,
                                                   overrides=overrides)
-        log(f"report: {result.report}")
+        log(f"report: {result.report}" + (" (partial: run the same command again to finish)"
+                                          if result.interrupted or result.failures else ""))
     return result
+
+
+def _import_records(records: Path, tasks: list[CellTask], runs_root: Path, log: Callable[[str], None]) -> None:
+    """Copy the matching finished cell records of an earlier report into the store (see :func:`import_cell`)."""
+    if not records.is_dir():
+        raise ConfigError(f"--import {records}: no such directory (an earlier report's cells/ folder, "
+                          "e.g. docs/results/paper/cells)")
+    imported, refused = 0, []
+    for task in tasks:
+        source = seed_dir(records, task.key, task.seed)
+        if not source.is_dir():
+            continue
+        why_not = import_cell(source, task)
+        if why_not is None:
+            imported += 1
+        elif why_not != "the store already holds it":
+            refused.append(f"{task.label}: {why_not}")
+    log(f"import: {imported} finished cell run(s) from {records}"
+        + (f"; not imported (trained anew): {'; '.join(refused)}" if refused else ""))
 
 
 def _describe(o: CellOutcome) -> str:

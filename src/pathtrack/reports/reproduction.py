@@ -2,7 +2,9 @@
 
 Reads only the run store that :func:`pathtrack.experiments.reproduce` fills (``OUT/runs``) and
 writes ``OUT/report/README.md``, ``OUT/report/results.json`` (every number in the tables, with
-its spread over seeds) and the figures as PNG. Running it again on the same store gives the
+its spread over seeds), the figures as PNG and ``OUT/report/cells/`` (each finished cell's record:
+config, learning curve, evaluations; no models), from which ``reproduce --import`` rebuilds the
+store elsewhere. Running it again on the same store gives the
 same report, so a figure can always be regenerated.
 
 Cell format: ``ours ± sd / paper``; the better of the two (lower) is bold. ``sd`` is over seeds
@@ -21,9 +23,9 @@ from typing import Callable, Iterable
 import numpy as np
 
 from pathtrack import __version__
-from pathtrack.experiments.aggregate import Stat, load_curves, load_evaluations, metric_stat
+from pathtrack.experiments.aggregate import Stat, load_curves, load_evaluations, metric_stat, seed_dir
 from pathtrack.experiments.budgets import Budget
-from pathtrack.experiments.cells import NOMINAL, variant_name
+from pathtrack.experiments.cells import NOMINAL, archive_cell, is_complete, variant_name
 from pathtrack.experiments.registry import INTERVALS, PAYLOADS_KG, Experiment, plan_cells, ur5_cell_key
 from pathtrack.metrics import smoothness as smoothness_of
 from pathtrack.paths.obstacles import Obstacle
@@ -423,11 +425,41 @@ def _steps_text(steps: dict[str, int]) -> str:
     return ", ".join(f"{'every cell' if k == '*' else k} {v}" for k, v in steps.items())
 
 
+def completed_runs(out: Path, plans) -> dict[int, tuple[list[str], int]]:
+    """Per seed: the cells whose every evaluation is in the store, and how many cells that seed asks for."""
+    done: dict[int, tuple[list[str], int]] = {}
+    for plan in plans:
+        variants = tuple(variant_name(p) for p in (None, *sorted(plan.payloads_kg)))
+        for s in range(plan.seeds):
+            keys, wanted = done.get(s, ([], 0))
+            if is_complete(seed_dir(out / "runs", plan.cell.key, s), variants):
+                keys.append(plan.cell.key)
+            done[s] = (keys, wanted + 1)
+    return done
+
+
+def _completeness_text(done: dict[int, tuple[list[str], int]]) -> str:
+    finished = sum(len(k) for k, _ in done.values())
+    wanted = sum(w for _, w in done.values())
+    if finished == wanted:
+        return ""
+    per_seed = ", ".join(f"seed {s}: {len(k)} of {w}" for s, (k, w) in sorted(done.items()))
+    return (f"**Partial: {finished} of {wanted} cell runs finished** ({per_seed}). Each number is over the seeds "
+            "its cell has finished (`n` in results.json); the same command finishes the rest from the store, "
+            "or on another machine with `--import cells` (this report's records).")
+
+
 def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: int, budget: Budget,
                               wall_time_s: float | None = None, overrides: tuple[str, ...] = ()) -> Path:
     out = Path(out)
     report_dir = out / "report"
-    seeds_per_cell = {p.cell.key: p.seeds for p in plan_cells(experiments, seeds)}
+    plans = plan_cells(experiments, seeds)
+    seeds_per_cell = {p.cell.key: p.seeds for p in plans}
+    done = completed_runs(out, plans)
+    for s, (keys, _) in done.items():  # the records a later session or machine imports (no models)
+        for key in keys:
+            archive_cell(seed_dir(out / "runs", key, s), seed_dir(report_dir / "cells", key, s))
+    partial = _completeness_text(done)
     view = StoreView(out, seeds_per_cell)
     names = [e.name for e in experiments]
     steps = {k: v for k, v in budget.total_steps.items() if v is not None}
@@ -440,6 +472,7 @@ def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: i
         + ("**These are short trainings: the numbers show the method at work, not converged — use `--budget paper` "
            "for the paper's training length.**" if budget.name != "paper" else ""),
         "",
+        *([partial, ""] if partial else []),
         *([f"**Not the paper's settings:** every cell trained with `{' '.join(overrides)}`.", ""] if overrides else []),
         f"pathtrack {__version__}, {platform.machine()} ({platform.processor() or 'cpu'}), python {platform.python_version()}; "
         f"written {_dt.datetime.now().strftime('%Y-%m-%d %H:%M')}"
@@ -483,5 +516,6 @@ def write_reproduction_report(out: Path, experiments: list[Experiment], seeds: i
     text = "\n".join(parts) + "\n" + "\n\n".join(sections) + "\n"
     write_json(report_dir / "results.json", {"budget": budget.name, "seeds": seeds, "experiments": names,
                                              "overrides": list(overrides),
+                                             "finished": {str(s): sorted(k) for s, (k, _) in done.items()},
                                              "stats": view.collected})
     return write_text(report_dir / "README.md", text)
