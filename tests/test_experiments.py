@@ -204,6 +204,6 @@ def test_a_pool_worker_whose_cell_was_interrupted_starts_no_other(tmp_path):
         root = tmp_path / f"in_process_{in_process}"
         tasks = [CellTask("cell", seed, str(root / f"seed{seed}"), config={}) for seed in range(3)]
         results = list(LocalExecutor(workers=1, in_process=in_process).run(tasks, _interrupted_first))
-        assert sorted((t.seed, o.status, e) for t, o, e in results) == [(0, "interrupted", None), (1, "interrupted", None),
-                                                                         (2, "interrupted", None)]
+        assert sorted((t.seed, o.status, e) for t, o, e in results) == [(0, "interrupted", None), (1, "not_started", None),
+                                                                         (2, "not_started", None)]
         assert [p.name for p in sorted(root.iterdir())] == ["seed0"]  # seeds 1 and 2 never started

@@ -243,7 +243,8 @@ def cmd_reproduce(args) -> int:
                        overrides=args.set, import_from=args.import_from)
     print(
         f"{len(result.outcomes)} cell runs in {result.wall_time_s / 60:.1f} min: {result.count('trained')} trained, "
-        f"{result.count('resumed')} resumed, {result.count('reused')} reused, {len(result.interrupted)} interrupted, "
+        f"{result.count('resumed')} resumed, {result.count('reused')} reused, {result.count('interrupted')} interrupted, "
+        f"{result.count('not_started')} not started, "
         f"{len(result.failures)} failed",
         file=sys.stderr,
     )

@@ -52,7 +52,7 @@ class CellTask:
 class CellOutcome:
     key: str
     seed: int
-    status: str  # "trained", "resumed", "reused" or "interrupted"
+    status: str  # "trained", "resumed", "reused", "interrupted" or "not_started" (a run interrupted before it)
     steps: int = 0
     train_wall_s: float = 0.0
     eval_wall_s: float = 0.0

@@ -112,7 +112,7 @@ class _StopAfterInterrupt:
 
     def __call__(self, fn, task) -> CellOutcome:
         if self.stopped:
-            return CellOutcome(task.key, task.seed, status="interrupted")
+            return CellOutcome(task.key, task.seed, status="not_started")
         outcome = fn(task)
         self.stopped = getattr(outcome, "status", None) == "interrupted"
         return outcome

@@ -36,7 +36,8 @@ class ReproduceResult:
 
     @property
     def interrupted(self) -> list[CellOutcome]:
-        return [o for o in self.outcomes if o.status == "interrupted"]
+        """Cells stopped by a signal, and those not started because of it."""
+        return [o for o in self.outcomes if o.status in ("interrupted", "not_started")]
 
     def count(self, status: str) -> int:
         return sum(o.status == status for o in self.outcomes)
@@ -178,6 +179,8 @@ def _import_records(records: Path, tasks: list[CellTask], runs_root: Path, log: 
 
 
 def _describe(o: CellOutcome) -> str:
+    if o.status == "not_started":
+        return "not started (the run was interrupted before it)"
     if o.status == "interrupted":
         return f"interrupted at step {o.steps} (checkpoint saved; run again to resume)"
     policy = o.nominal.get("policy", {})
