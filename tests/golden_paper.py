@@ -6,12 +6,19 @@ proves it does not.
 
 Run ``python tests/golden_paper.py`` to print the current digests (only after a change that is
 *meant* to alter the paper's results, and say so in the commit message).
+
+A few digests depend on the CPU, not on the code: LAPACK's pseudo-inverse in the iiwa's
+redundant IK and torch's float32 kernels sum in another order on another vector unit, so the
+same code gives other bits on an AMD EPYC with AVX2 than on the Xeon with AVX-512 that recorded
+``GOLDEN``. ``GOLDEN_BY_CPU`` holds those, per :func:`cpu_kind`, each recorded from a commit that
+passed on a recorded kind (so it pins the same code); every other digest is the same everywhere.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import platform
 import sys
 import tempfile
 from pathlib import Path
@@ -150,6 +157,38 @@ GOLDEN: dict[str, str] = {
     'training ur5_position_sb3': 'a3afdbc50e6d0526f60a82d4c77171fa333515565e611b0d23e94551c31085c7',
     'training two_link_dqn_sb3': 'db88fd0e8b3efaa33036450c85e5457f2d068d4e285e52e63bd5b463010c2ef3',
 }
+
+# Recorded on an AMD EPYC (AVX2, no AVX-512) from commit df15001, whose CI passed against GOLDEN on a
+# Xeon with AVX-512; the 17 digests not listed here came out identical to GOLDEN's on it.
+GOLDEN_BY_CPU: dict[str, dict[str, str]] = {
+    "AuthenticAMD/AVX2": {
+        'baseline pathtrack/IIWA7-position-v0': '546756be4e4ca4b921bb65b9d991f2cdf58c8c015efe6a0590d33a6cf30dfceb',
+        'baseline pathtrack/IIWA7-velocity-v0': 'aa3b94a98263f88441f6115ac0772fd9c1885c1936d624778f8a8cd6e1956747',
+        'training ur5_velocity_fast': '09ebed7e075a4039455337ab13446d9f0efea6c06309ad3ae88c3d4fdf1f8606',
+        'training ur5_position_sb3': '12c187b27d7d7c37907d3f9c433f5ab48b8847167716537e3bfa991503a2a9ac',
+    },
+}
+
+
+def cpu_kind() -> str:
+    """The CPU's vendor and the vector ISA torch dispatches to, e.g. ``AuthenticAMD/AVX2``."""
+    import torch
+
+    vendor = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("vendor_id"):
+                vendor = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{vendor}/{torch.backends.cpu.get_cpu_capability()}"
+
+
+def expected(key: str) -> str:
+    """The recorded digest for this CPU kind."""
+    return GOLDEN_BY_CPU.get(cpu_kind(), {}).get(key, GOLDEN[key])
+
 
 if __name__ == "__main__":
     json.dump(current(), sys.stdout, indent=4)
