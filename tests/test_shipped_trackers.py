@@ -33,8 +33,10 @@ def test_shipped_benchmark_numbers_are_what_the_tracker_does():
     again = track_paths(env, {"policy": ActorTracker(tracker.actor)}, suite.paths[:2])["policy"]
     for row, shipped in zip(again, tracker.shipped_benchmark["per_path"]["policy"][:2]):
         assert row["path"] == shipped["path"]
-        assert row["mean_tracking_error"] == pytest.approx(shipped["mean_tracking_error"], rel=1e-6)
-        assert row["final_distance"] == pytest.approx(shipped["final_distance"], rel=1e-6)
+        # Not bit for bit: the actor's float32 products round differently on another CPU (1.6e-6 relative on
+        # an AMD EPYC against the Xeon that benchmarked it); other weights or physics would move them by far more.
+        assert row["mean_tracking_error"] == pytest.approx(shipped["mean_tracking_error"], rel=1e-4)
+        assert row["final_distance"] == pytest.approx(shipped["final_distance"], rel=1e-4)
 
 
 def test_track_uses_the_shipped_tracker_by_default(tmp_path, capsys):
