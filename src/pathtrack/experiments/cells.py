@@ -91,7 +91,7 @@ def cell_state(run: RunDirectory, config: RunConfig, variants: tuple[str, ...] =
         return "finished"
     if run.latest_checkpoint() is not None:
         return "partial"
-    if all(evaluation_file(run.root, v).is_file() for v in variants):
+    if is_complete(run.root, variants):
         return "evaluated"
     return "empty"
 
@@ -140,9 +140,13 @@ def run_cell(task: CellTask) -> CellOutcome:
         return _run_cell_locked(task, config)
 
 
+def variants_for(payloads_kg) -> tuple[str, ...]:
+    """The evaluations a cell writes: nominal physics, then each payload (in ascending order)."""
+    return tuple(variant_name(p) for p in (None, *sorted(payloads_kg)))
+
+
 def task_variants(task: CellTask) -> tuple[str, ...]:
-    """The evaluations a task writes: nominal physics, then each payload."""
-    return tuple(variant_name(p) for p in (None, *task.payloads_kg))
+    return variants_for(task.payloads_kg)
 
 
 def _run_cell_locked(task: CellTask, config: RunConfig) -> CellOutcome:

@@ -25,7 +25,7 @@ import numpy as np
 from pathtrack import __version__
 from pathtrack.experiments.aggregate import Stat, load_curves, load_evaluations, metric_stat, seed_dir
 from pathtrack.experiments.budgets import Budget
-from pathtrack.experiments.cells import NOMINAL, archive_cell, is_complete, variant_name
+from pathtrack.experiments.cells import NOMINAL, archive_cell, is_complete, variant_name, variants_for
 from pathtrack.experiments.registry import INTERVALS, PAYLOADS_KG, Experiment, plan_cells, ur5_cell_key
 from pathtrack.metrics import smoothness as smoothness_of
 from pathtrack.paths.obstacles import Obstacle
@@ -429,7 +429,7 @@ def completed_runs(out: Path, plans) -> dict[int, tuple[list[str], int]]:
     """Per seed: the cells whose every evaluation is in the store, and how many cells that seed asks for."""
     done: dict[int, tuple[list[str], int]] = {}
     for plan in plans:
-        variants = tuple(variant_name(p) for p in (None, *sorted(plan.payloads_kg)))
+        variants = variants_for(plan.payloads_kg)
         for s in range(plan.seeds):
             keys, wanted = done.get(s, ([], 0))
             if is_complete(seed_dir(out / "runs", plan.cell.key, s), variants):
