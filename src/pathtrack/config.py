@@ -557,7 +557,10 @@ class _OffPolicyConfig(_Strict):
     def algorithm_kwargs(self) -> dict:
         """Keyword arguments for the SB3 constructor (hidden_sizes become ReLU layers, as in the paper)."""
         kwargs = self.model_dump(
-            exclude={"hidden_sizes", "critic_layer_norm", "learning_rate_end", "zero_init_action_mean", "matmul_precision"}
+            exclude={
+                "hidden_sizes", "critic_layer_norm", "learning_rate_end", "zero_init_action_mean", "matmul_precision",
+                "privileged_critic",
+            }  # fmt: skip
         )
         if self.learning_rate_end is not None:
             from stable_baselines3.common.utils import LinearSchedule  # here: config stays importable without torch
@@ -587,6 +590,14 @@ class SACConfig(_OffPolicyConfig):
         description="Precision of the training step's matrix products: float32 (the paper's), or bf16 inputs with "
         "float32 accumulation on CPUs with AMX / AVX512-BF16: the update 1.3-1.5x faster at batch 256-512, not faster at "
         "the paper's 128 (benchmarks/update_cost.py; pathtrack.training.precision).",
+    )
+
+    privileged_critic: bool = Field(
+        default=False,
+        description="Asymmetric actor-critic: the critics also read the episode's dynamics draw (payload, gains, "
+        "friction, delay, weak motor, calibration, observation bias; info['privileged']), the actor does not, so the "
+        "policy and its exports are unchanged in shape. Needs train.backend 'fast' and env.randomization.enabled. "
+        "Not in the paper (docs/robustness.md).",
     )
 
     @model_validator(mode="after")

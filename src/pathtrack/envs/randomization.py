@@ -6,7 +6,9 @@ applies a :class:`~pathtrack.envs.perturbation.Perturbation` to the simulated ar
 :class:`~pathtrack.config.RandomizationConfig` (domain randomisation during training). It then
 acts the parts of a perturbation that live between the policy and the arm: the actuation delay
 (a queue of commands), the control-step jitter (physics steps per control step) and the
-observation noise and bias. The draw is in ``info["dynamics"]`` at reset.
+observation noise and bias. The draw is in ``info["dynamics"]`` at reset, and as a fixed-length
+vector (:func:`privileged_features`) in ``info["privileged"]`` at reset and every step: what an
+asymmetric critic (``sac.privileged_critic``) reads and the actor never sees.
 
 Draws come from the wrapper's own generator, seeded from the seed given to ``reset`` (so the
 base environment's random stream, and with it every unperturbed rollout, is untouched).
@@ -70,6 +72,65 @@ def sample_perturbation(config: RandomizationConfig, rng: np.random.Generator, b
     )
 
 
+#: Unit scales of :func:`privileged_features`: each term is about +-1 at the shipped configs' widest ranges.
+PRIVILEGED_SCALES = {
+    "link_mass": 0.2,  # scale - 1
+    "link_inertia": 0.2,
+    "damping": 0.5,
+    "friction": 0.01,  # fraction of the joint's torque limit
+    "pid_gains": 0.3,
+    "calibration_m": 0.01,
+    "calibration_rad": np.deg2rad(1.0),
+    "observation_bias": 0.001,
+}
+
+
+def privileged_dim(n_links: int, dof: int, obs_dim: int) -> int:
+    """Length of :func:`privileged_features` for an arm of ``n_links`` bodies and ``dof`` joints."""
+    return 1 + 2 * n_links + 4 * dof + 1 + 6 + obs_dim + 1
+
+
+def privileged_features(p: Perturbation, base, n_links: int, obs_dim: int, nominal_payload_kg: float | None) -> np.ndarray:
+    """One episode's draw as a fixed-length float32 vector, zero for the nominal arm (``Perturbation()``).
+
+    Order: payload change (/ the robot's maximum payload), link mass and inertia scales - 1
+    (``n_links`` each), joint damping scale - 1, friction (/ torque limit), PID gain scale - 1, the
+    weak motors' lost fraction of their torque limit (``dof`` each), delay (control steps), the
+    calibrated link's offset and rotation vector (3 + 3), the observation bias (``obs_dim``) and
+    the control-step jitter (/ physics steps per control step); each divided by its
+    :data:`PRIVILEGED_SCALES` entry. The shape does not depend on which parts a config draws.
+    """
+    robot = base.robot
+    dof, s = robot.dof, PRIVILEGED_SCALES
+
+    def part(value, n: int, offset: float = 0.0, scale: float = 1.0) -> np.ndarray:
+        if value is None:
+            return np.zeros(n)
+        return (np.broadcast_to(np.asarray(value, float), (n,)) - offset) / scale
+
+    payload = 0.0
+    if p.payload_kg is not None and nominal_payload_kg is not None:
+        payload = (p.payload_kg - nominal_payload_kg) / max(robot.max_payload_kg, 1e-9)
+    offset, rotation = next(iter(p.calibration.values())) if p.calibration else (np.zeros(3), np.zeros(3))  # one link at most
+    features = np.concatenate(
+        [
+            [payload],
+            part(p.link_mass_scale, n_links, 1.0, s["link_mass"]),
+            part(p.link_inertia_scale, n_links, 1.0, s["link_inertia"]),
+            part(p.damping_scale, dof, 1.0, s["damping"]),
+            part(None if p.friction_nm is None else np.asarray(p.friction_nm) / robot.torque_limit, dof, 0.0, s["friction"]),
+            part(p.gain_scale, dof, 1.0, s["pid_gains"]),
+            part(None if p.torque_limit_scale is None else 1.0 - np.asarray(p.torque_limit_scale), dof),
+            [float(p.delay_steps)],
+            np.asarray(offset, float) / s["calibration_m"],
+            np.asarray(rotation, float) / s["calibration_rad"],
+            part(p.observation_bias, obs_dim, 0.0, s["observation_bias"]),
+            [p.substep_jitter / max(base.config.substeps, 1)],
+        ]
+    )
+    return features.astype(np.float32)
+
+
 def robot_has_payload(base) -> bool:
     return base.robot.payload_body is not None
 
@@ -110,6 +171,8 @@ class PerturbedDynamics(gym.Wrapper):
         self._queue: deque = deque()
         self.log_path = Path(log_path) if log_path is not None else None
         self.episodes = 0
+        self.privileged_dim = privileged_dim(len(self.nominal.links), base.robot.dof, self.observation_space.shape[0])
+        self._privileged = np.zeros(self.privileged_dim, np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:
@@ -123,6 +186,10 @@ class PerturbedDynamics(gym.Wrapper):
         zero = np.zeros(self.env.action_space.shape, dtype=np.float32)
         self._queue = deque([zero] * self.current.delay_steps)
         info["dynamics"] = self.current.summary()
+        self._privileged = privileged_features(
+            self.current, self.env.unwrapped, len(self.nominal.links), self.observation_space.shape[0], self.nominal.payload_kg
+        )
+        info["privileged"] = self._privileged
         self.episodes += 1
         if self.log_path is not None:
             # One JSON line per episode; appending is cheap and a killed run loses at most the last line.
@@ -140,6 +207,7 @@ class PerturbedDynamics(gym.Wrapper):
             self._queue.append(np.asarray(action, dtype=np.float32).copy())
             action = self._queue.popleft()
         obs, reward, terminated, truncated, info = self.env.step(action)
+        info["privileged"] = self._privileged
         return self._observe(obs), reward, terminated, truncated, info
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:

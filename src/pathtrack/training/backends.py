@@ -60,6 +60,14 @@ def check_backend(config: RunConfig) -> None:
             f"train.backend 'fast' implements SAC only, this run uses {config.algorithm.upper()}; "
             "set train.backend to 'sb3' (allowed: 'sb3', 'fast')"
         )
+    if config.algorithm == "sac" and config.sac.privileged_critic:
+        if config.train.backend != "fast":
+            raise ConfigError("sac.privileged_critic (an asymmetric critic) is implemented by train.backend 'fast' only, this run uses 'sb3'")
+        if not config.env.randomization.enabled:
+            raise ConfigError(
+                "sac.privileged_critic needs env.randomization.enabled: true (the critic reads each episode's dynamics draw; "
+                "with one fixed arm there is nothing privileged to read)"
+            )
 
 
 def build_algorithm(config: RunConfig, env, tensorboard_log: Path | None = None) -> BaseAlgorithm | FastSAC:

@@ -21,6 +21,13 @@ the same hyperparameters, schedule and formulas; only the implementation differs
      (their weights held fixed); one Adam step on the actor.
   6. Polyak: ``target = (1 - tau) * target + tau * critic``.
 
+* **Asymmetric critic** (``privileged_dim > 0``, ``sac.privileged_critic``; not in the paper nor in
+  SB3): the critics read ``concat(obs, privileged, a)``, where ``privileged`` is the episode's
+  dynamics draw that the environment reports in ``info["privileged"]``
+  (:func:`pathtrack.envs.randomization.privileged_features`), stored as one more replay column;
+  the actor, and so every exported policy, reads ``obs`` only (Pinto et al. 2018, "Asymmetric
+  Actor Critic for Image-Based Robot Learning"). The target uses the same transition's
+  ``privileged`` for ``obs'`` (a draw lasts the episode).
 * **Schedule**, as SB3 with ``train_freq=1, gradient_steps=1``: each environment step stores one
   transition, then (once more than ``learning_starts`` steps were taken) does ``gradient_steps``
   updates. The first ``learning_starts`` actions are uniform random. With ``learning_rate_end``
@@ -235,7 +242,7 @@ class Replay:
     ``dones`` holds *termination* only (SB3 stores done and timeout and masks with ``1 - timeout``).
     """
 
-    def __init__(self, capacity: int, obs_dim: int, act_dim: int) -> None:
+    def __init__(self, capacity: int, obs_dim: int, act_dim: int, privileged_dim: int = 0) -> None:
         self.buffer_size = capacity
         # np.zeros maps untouched pages lazily: memory grows as the buffer fills, not at creation.
         shapes = {
@@ -245,19 +252,25 @@ class Replay:
             "rewards": (capacity,),
             "dones": (capacity,),
         }
+        if privileged_dim:
+            shapes["privileged"] = (capacity, privileged_dim)
         self._t = {}
         for name, shape in shapes.items():
             array = np.zeros(shape, np.float32)
             setattr(self, name, array)
             self._t[name] = torch.from_numpy(array)  # torch view of the same memory, for index_select
+        if not privileged_dim:
+            self.privileged = None
         self.pos = 0
         self.full = False
 
     def size(self) -> int:
         return self.buffer_size if self.full else self.pos
 
-    def add(self, obs, action, reward: float, next_obs, terminated: bool) -> None:
+    def add(self, obs, action, reward: float, next_obs, terminated: bool, privileged=None) -> None:
         i = self.pos
+        if self.privileged is not None:
+            self.privileged[i] = privileged
         self.observations[i] = obs
         self.next_observations[i] = next_obs
         self.actions[i] = action
@@ -266,10 +279,12 @@ class Replay:
         self.pos = (i + 1) % self.buffer_size
         self.full = self.full or self.pos == 0
 
-    def add_batch(self, obs, actions, rewards, next_obs, terminated) -> None:
+    def add_batch(self, obs, actions, rewards, next_obs, terminated, privileged=None) -> None:
         """Store N transitions (one per environment of a vector step), in environment order."""
         n = len(rewards)
         idx = (self.pos + np.arange(n)) % self.buffer_size
+        if self.privileged is not None:
+            self.privileged[idx] = privileged
         self.observations[idx] = obs
         self.next_observations[idx] = next_obs
         self.actions[idx] = actions
@@ -279,6 +294,7 @@ class Replay:
         self.pos = int((self.pos + n) % self.buffer_size)
 
     def sample(self, batch_size: int, gen: torch.Generator):
+        """``(obs, actions, rewards, next_obs, dones, privileged)``; ``privileged`` is None without that column."""
         idx = torch.randint(0, self.size(), (batch_size,), generator=gen)
         t = self._t
         return (
@@ -287,12 +303,36 @@ class Replay:
             t["rewards"].index_select(0, idx),
             t["next_observations"].index_select(0, idx),
             t["dones"].index_select(0, idx),
+            t["privileged"].index_select(0, idx) if "privileged" in t else None,
         )
 
     def last(self, n: int) -> dict[str, np.ndarray]:
         """The ``n`` most recent transitions, oldest first."""
         idx = (self.pos - n + np.arange(n)) % self.buffer_size
         return {k: getattr(self, k)[idx] for k in ("observations", "actions", "next_observations")}
+
+
+def _privileged_dim(env) -> int:
+    """Length of the ``info["privileged"]`` vector ``env`` (or a vector env's first env) reports."""
+    from pathtrack.config import ConfigError
+
+    single = env.envs[0] if hasattr(env, "envs") else env
+    try:
+        return int(single.get_wrapper_attr("privileged_dim"))
+    except AttributeError:
+        raise ConfigError(
+            "sac.privileged_critic needs env.randomization.enabled: true (the critic reads each episode's dynamics "
+            "draw, which only the randomisation wrapper makes); with one fixed arm there is nothing privileged to read"
+        ) from None
+
+
+def _episode_privileged(info: dict, dim: int) -> np.ndarray | None:
+    if not dim:
+        return None
+    value = info.get("privileged")
+    if value is None:
+        raise ValueError("sac.privileged_critic: the environment reported no info['privileged']")
+    return np.asarray(value, np.float32)
 
 
 # --- the agent ----------------------------------------------------------------------------------------
@@ -320,6 +360,7 @@ class FastSAC:
         critic_layer_norm: bool = False,
         zero_init_action_mean: bool = False,
         matmul_precision: str = "float32",
+        privileged_dim: int = 0,
         seed: int = 0,
     ) -> None:
         check_matmul_precision(matmul_precision)
@@ -341,6 +382,9 @@ class FastSAC:
             "matmul_precision": str(matmul_precision),
             "seed": int(seed),
         }
+        if privileged_dim:  # only then, so that the files of runs without it are as before
+            self.hyper["privileged_dim"] = int(privileged_dim)
+        self.privileged_dim = int(privileged_dim)
         self.low = np.asarray(low, np.float32).reshape(self.act_dim)
         self.high = np.asarray(high, np.float32).reshape(self.act_dim)
         if not (np.all(np.isfinite(self.low)) and np.all(np.isfinite(self.high))):
@@ -351,7 +395,7 @@ class FastSAC:
         self.gen = torch.Generator().manual_seed(int(seed))
         self.rng = np.random.default_rng(seed)
         self.actor = FlatParams([self.obs_dim, *h, 2 * self.act_dim])
-        self.critic = FlatParams([self.obs_dim + self.act_dim, *h, 1], stack=2, layer_norm=self.hyper["critic_layer_norm"])
+        self.critic = FlatParams([self.obs_dim + self.privileged_dim + self.act_dim, *h, 1], stack=2, layer_norm=self.hyper["critic_layer_norm"])
         self.actor.init_like_torch_linear(self.gen)
         self.critic.init_like_torch_linear(self.gen)
         if zero_init_action_mean:  # after the draws, so the generator's stream is the same either way
@@ -373,7 +417,7 @@ class FastSAC:
         else:
             self.log_alpha = None
             self.alpha_opt = None
-        self.replay_buffer = Replay(self.hyper["buffer_size"], self.obs_dim, self.act_dim)
+        self.replay_buffer = Replay(self.hyper["buffer_size"], self.obs_dim, self.act_dim, self.privileged_dim)
         self.numpy_actor = NumpyActor.from_flat(self.actor.data.numpy(), self.obs_dim, self.act_dim, h, self.low, self.high)
         self.num_timesteps = 0
         self.n_updates = 0
@@ -382,6 +426,7 @@ class FastSAC:
         self.episode_return = 0.0
         self.episode_returns: list[float] = []  # finished episodes, most recent last (last 100 kept)
         self._obs: np.ndarray | None = None
+        self._privileged: np.ndarray | None = None  # the current episode's draw (asymmetric critic only)
         self._vec_obs: np.ndarray | None = None  # the N current observations when learning on a vector env
         self.last_losses: dict[str, float] = {}
 
@@ -393,6 +438,8 @@ class FastSAC:
     @classmethod
     def from_config(cls, sac_config, env, seed: int) -> FastSAC:
         kw = sac_config.model_dump()
+        if kw.pop("privileged_critic", False):
+            kw["privileged_dim"] = _privileged_dim(env)
         obs_space = getattr(env, "single_observation_space", env.observation_space)  # a vector env's per-env spaces
         act_space = getattr(env, "single_action_space", env.action_space)
         return cls(obs_space.shape[0], act_space.shape[0], act_space.low, act_space.high, seed=seed, **kw)
@@ -420,7 +467,9 @@ class FastSAC:
     def _update(self) -> None:
         hp = self.hyper
         B, A = hp["batch_size"], self.act_dim
-        obs, act, rew, next_obs, done = self.replay_buffer.sample(B, self.gen)
+        obs, act, rew, next_obs, done, priv = self.replay_buffer.sample(B, self.gen)
+        # The critics' inputs besides the action: obs, or [obs, privileged] with an asymmetric critic.
+        critic_obs, critic_next_obs = (obs, next_obs) if priv is None else (torch.cat([obs, priv], 1), torch.cat([next_obs, priv], 1))
 
         # 1. The current policy on obs (for the entropy and actor losses) and on next_obs (for the
         #    target): the same weights, so one forward pass over both halves of a 2B batch.
@@ -438,24 +487,24 @@ class FastSAC:
 
         # 3. Soft Bellman target with the target critics.
         next_a, next_logp, _ = _squash(out_both[B:], torch.randn(B, A, generator=self.gen), A)
-        next_q, _ = _mlp_forward(self._target, torch.cat([next_obs, next_a], 1).expand(2, B, -1))
+        next_q, _ = _mlp_forward(self._target, torch.cat([critic_next_obs, next_a], 1).expand(2, B, -1))
         next_v = next_q.squeeze(-1).min(0).values - alpha * next_logp
         y = rew + (1.0 - done) * hp["gamma"] * next_v
 
         # 4. Critic loss 0.5 * sum_i mean((Q_i - y)^2); gradient dL/dQ_i = (Q_i - y) / B.
-        x = torch.cat([obs, act], 1).expand(2, B, -1)
+        x = torch.cat([critic_obs, act], 1).expand(2, B, -1)
         q, critic_hidden = _mlp_forward(self.critic, x)
         err = q.squeeze(-1) - y
         _mlp_backward(self.critic, x, critic_hidden, (err / B).unsqueeze(-1), write_grads=True)
         self.critic_opt.step()
 
         # 5. Actor loss mean(alpha * logp - min_i Q_i(obs, a_pi)) with the updated critics, held fixed.
-        x_pi = torch.cat([obs, a_pi], 1).expand(2, B, -1)
+        x_pi = torch.cat([critic_obs, a_pi], 1).expand(2, B, -1)
         q_pi, pi_hidden = _mlp_forward(self.critic, x_pi)
         q_pi = q_pi.squeeze(-1)
         first_is_min = q_pi[0] <= q_pi[1]  # torch.min(dim) picks the first of equal values
         d_q = torch.stack([first_is_min, ~first_is_min]).to(q_pi.dtype).mul_(-1.0 / B).unsqueeze(-1)
-        d_a = _mlp_backward(self.critic, x_pi, pi_hidden, d_q, write_grads=False, input_cols=slice(self.obs_dim, None)).sum(0)
+        d_a = _mlp_backward(self.critic, x_pi, pi_hidden, d_q, write_grads=False, input_cols=slice(self.obs_dim + self.privileged_dim, None)).sum(0)
         d_out = _squash_backward(d_a, alpha / B, squash_cache)
         _mlp_backward(self.actor, obs, actor_hidden, d_out, write_grads=True)
         self.actor_opt.step()
@@ -492,7 +541,8 @@ class FastSAC:
             n = self.episode_steps
             if self.replay_buffer.size() >= n:
                 past = self.replay_buffer.last(n)
-                obs, _ = env.reset(seed=self._episode_seed(self.episode_index - 1))
+                obs, info = env.reset(seed=self._episode_seed(self.episode_index - 1))
+                self._privileged = _episode_privileged(info, self.privileged_dim)
                 same = np.array_equal(np.asarray(obs, np.float32), past["observations"][0])
                 for i in range(n):
                     if not same:
@@ -502,7 +552,8 @@ class FastSAC:
                 if same:
                     self._obs = np.asarray(obs, np.float32)
                     return
-        obs, _ = env.reset(seed=self._episode_seed(self.episode_index))
+        obs, info = env.reset(seed=self._episode_seed(self.episode_index))
+        self._privileged = _episode_privileged(info, self.privileged_dim)
         self.episode_index += 1
         self.episode_steps = 0
         self.episode_return = 0.0
@@ -528,7 +579,7 @@ class FastSAC:
                 a = actor.squashed(obs, rng.standard_normal(self.act_dim).astype(np.float32))
             next_obs, reward, terminated, truncated, _ = env.step(self._scale(a))
             next_obs = np.asarray(next_obs, np.float32)
-            buf.add(obs, a, reward, next_obs, terminated)
+            buf.add(obs, a, reward, next_obs, terminated, self._privileged)
             self.num_timesteps += 1
             self.episode_steps += 1
             self.episode_return += float(reward)
@@ -559,7 +610,8 @@ class FastSAC:
         n = venv.num_envs
         if getattr(self, "_vec_obs", None) is None or len(self._vec_obs) != n:
             seeds = [self._episode_seed(self.episode_index + i) for i in range(n)]
-            obs, _ = venv.reset(seed=seeds)
+            obs, infos = venv.reset(seed=seeds)
+            self._vec_privileged = _episode_privileged(infos, self.privileged_dim)
             self.episode_index += n
             self.episode_steps = 0
             self._vec_obs = np.asarray(obs, np.float32)
@@ -579,7 +631,9 @@ class FastSAC:
                 stored_next = next_obs.copy()
                 for i in np.flatnonzero(done):
                     stored_next[i] = infos["final_obs"][i]
-            buf.add_batch(obs, a, rewards, stored_next, terminated)
+            buf.add_batch(obs, a, rewards, stored_next, terminated, self._vec_privileged)
+            if self.privileged_dim:  # same-step autoreset: where an episode ended, infos hold the next one's draw
+                self._vec_privileged = _episode_privileged(infos, self.privileged_dim)
             self.num_timesteps += n
             self._vec_returns += rewards
             for i in np.flatnonzero(done):

@@ -15,7 +15,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from pathtrack.config import ConfigError
 from pathtrack.storage import atomic_path
 
-_FIELDS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+_FIELDS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts", "privileged")
 
 
 def save_replay(buffer: ReplayBuffer, target: Path) -> None:
