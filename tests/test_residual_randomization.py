@@ -216,6 +216,34 @@ def test_residual_observes_the_commands_in_flight():
     assert env.get_wrapper_attr("observation_terms")[-2:] == ("ik_action", "command_history")
 
 
+def test_residual_observes_how_the_arm_answered_its_last_observations():
+    env = make_env(EnvConfig(action_mode="residual", residual_observe_history=1, residual_observe_velocity_history=2,
+                             randomization={"enabled": True, "observation_noise": 0.01}))  # fmt: skip
+    dof = 6
+    joint_vel = slice(dof, 2 * dof)  # the UR5's terms: joint_pos, joint_vel, target_delta
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (15 + dof + dof + 2 * dof,) and not obs[-2 * dof :].any()  # at rest: zeros
+    seen = [obs[joint_vel].copy()]
+    for value in (0.5, -0.3, 0.2):
+        obs, *_ = env.step(np.full(dof, value, np.float32))
+        seen.append(obs[joint_vel].copy())
+    # Newest first: the velocities of the two observations before this one, as observed (noise included).
+    assert np.array_equal(obs[-2 * dof : -dof], seen[-2]) and np.array_equal(obs[-dof:], seen[-3])
+    assert np.any(seen[-2] != seen[-3])
+    assert env.get_wrapper_attr("observation_terms")[-3:] == ("ik_action", "command_history", "joint_vel_history")
+    # Only the observation grows: a zero residual still sends exactly the IK's commands.
+    plain = make_env(EnvConfig(action_mode="residual"))
+    env = make_env(EnvConfig(action_mode="residual", residual_observe_velocity_history=3))
+    for e in (plain, env):
+        e.reset(seed=4)
+    for _ in range(20):
+        a, ra, *_ = plain.step(np.zeros(dof, np.float32))
+        b, rb, *_ = env.step(np.zeros(dof, np.float32))
+        assert np.array_equal(a, b[: len(a)]) and ra == rb
+    with pytest.raises(ConfigError, match="needs the joint_vel observation term"):
+        make_env(EnvConfig(action_mode="residual", residual_observe_velocity_history=2, observation_terms=["joint_pos", "target_delta"]))
+
+
 def test_calibration_randomisation_moves_the_forearm_within_range():
     env = make_env(EnvConfig(randomization={"enabled": True, "link_offset_m": 0.01, "link_tilt_deg": 1.0}))
     base = env.unwrapped

@@ -329,6 +329,14 @@ class EnvConfig(_Strict):
     residual_observe_history: int = Field(
         default=0, ge=0, le=4, description="Residual mode: append the last k commands sent to the arm (newest first)."
     )
+    residual_observe_velocity_history: int = Field(
+        default=0,
+        ge=0,
+        le=8,
+        description="Residual mode: append the joint velocities of the last k observations (newest first, as observed, "
+        "noise included; needs the joint_vel term). With the command history they show how the arm answered the "
+        "commands sent: a delay or a weak motor is visible there and nowhere in a single observation. Not in the paper.",
+    )
     residual_deadband: float = Field(
         default=0.0,
         ge=0,

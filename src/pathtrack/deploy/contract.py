@@ -25,6 +25,8 @@ TERM_DOCS: dict[str, tuple[str, bool, str]] = {
     "joint_vel_ref": ("rad/s", False, "the joint velocity reference dq_ref"),
     "ik_action": ("1 (normalised)", False, "the Jacobian IK command for this step in [-1, 1] per joint (residual mode)"),
     "command_history": ("1 (normalised)", False, "the last k commands a_total sent to the arm, newest first, k x dof (residual mode)"),
+    "joint_vel_history": ("rad/s", False, "the joint_vel entries of the last k observations before this one, newest first, "
+                          "k x dof, zeros at reset (residual mode)"),
 }
 
 

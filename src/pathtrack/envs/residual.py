@@ -13,7 +13,10 @@ learned residual has a reason to stay at zero where the IK is right (its nominal
 ``deadband = d`` the policy's output first goes through :func:`soft_threshold`: within +-d it is
 sent as exactly zero (the actor's mean is never exactly zero, and a few hundredths of the bound
 every step cost millimetres), beyond it shrinks towards zero so that +-1 stays reachable; the
-penalty is on what is sent.
+penalty is on what is sent. With ``velocity_history = k`` it sees the joint velocities of its last
+k observations (``joint_vel_history``, newest first, taken from the observation as the policy got
+it): beside the commands sent, how the arm answered them, which is where a delay or a weak motor
+shows.
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ class ResidualIKAction(gym.Wrapper):
         scale: float,
         observe_ik: bool = True,
         history: int = 0,
+        velocity_history: int = 0,
         ik: JacobianIKTracker | None = None,
         penalty_weight: float = 0.0,
         deadband: float = 0.0,
@@ -63,19 +67,40 @@ class ResidualIKAction(gym.Wrapper):
         self.deadband = np.float32(deadband)
         if history < 0:
             raise ConfigError(f"env.residual_observe_history must be >= 0, got {history}")
+        if velocity_history < 0:
+            raise ConfigError(f"env.residual_observe_velocity_history must be >= 0, got {velocity_history}")
         inner_terms = tuple(env.get_wrapper_attr("observation_terms"))
-        added = (("ik_action",) if observe_ik else ()) + (("command_history",) if history else ())
+        self._joint_vel = None
+        if velocity_history:
+            if "joint_vel" not in inner_terms:
+                raise ConfigError(
+                    f"env.residual_observe_velocity_history = {velocity_history} needs the joint_vel observation term; "
+                    f"env.observation_terms is {list(inner_terms)}"
+                )
+            from pathtrack.envs.observations import TERMS
+
+            start = sum(TERMS[t][1](dof, base.robot.task_dim) for t in inner_terms[: inner_terms.index("joint_vel")])
+            self._joint_vel = slice(start, start + dof)
+        added = (
+            (("ik_action",) if observe_ik else ())
+            + (("command_history",) if history else ())
+            + (("joint_vel_history",) if velocity_history else ())
+        )
         self.observation_terms = inner_terms + added
-        self.observation_term_sizes = {"ik_action": dof, "command_history": history * dof}
+        self.observation_term_sizes = {"ik_action": dof, "command_history": history * dof, "joint_vel_history": velocity_history * dof}
         size = env.observation_space.shape[0] + sum(self.observation_term_sizes[t] for t in added)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
         self.history = int(history)
         self._ik_action = np.zeros(dof, dtype=np.float32)
         self._sent = np.zeros((self.history, dof), dtype=np.float32)  # newest first
+        self.velocity_history = int(velocity_history)
+        self._seen_vel = np.zeros((self.velocity_history, dof), dtype=np.float32)  # newest first
+        self._last_inner_obs: np.ndarray | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self._sent[:] = 0.0
+        self._seen_vel[:] = 0.0  # the arm starts at rest
         self.ik.reset(self.env)
         self._ik_action = np.asarray(self.ik.act(obs, self.env), dtype=np.float32)
         info["ik_action"] = self._ik_action.copy()
@@ -88,7 +113,11 @@ class ResidualIKAction(gym.Wrapper):
         if self.deadband:
             residual = soft_threshold(residual, self.deadband)
         applied = np.clip(self._ik_action + self.scale * residual, -1.0, 1.0)
+        previous = self._last_inner_obs
         obs, reward, terminated, truncated, info = self.env.step(applied)
+        if self.velocity_history:
+            self._seen_vel[1:] = self._seen_vel[:-1]
+            self._seen_vel[0] = previous[self._joint_vel]
         if self.history:
             self._sent[1:] = self._sent[:-1]
             self._sent[0] = applied
@@ -103,11 +132,14 @@ class ResidualIKAction(gym.Wrapper):
         return self._observe(obs), reward, terminated, truncated, info
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:
-        if not self.observe_ik and not self.history:
+        self._last_inner_obs = obs
+        if not self.observe_ik and not self.history and not self.velocity_history:
             return obs
         parts = [np.asarray(obs, dtype=np.float32)]
         if self.observe_ik:
             parts.append(self._ik_action)
         if self.history:
             parts.append(self._sent.ravel())
+        if self.velocity_history:
+            parts.append(self._seen_vel.ravel())
         return np.concatenate(parts)

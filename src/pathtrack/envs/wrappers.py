@@ -35,6 +35,7 @@ def _residual(env, env_config: EnvConfig):
         env_config.residual_scale,
         observe_ik=env_config.residual_observe_ik,
         history=env_config.residual_observe_history,
+        velocity_history=env_config.residual_observe_velocity_history,
         penalty_weight=env_config.residual_penalty_weight,
         deadband=env_config.residual_deadband,
     )
