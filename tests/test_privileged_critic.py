@@ -166,3 +166,20 @@ def test_privileged_critic_without_randomisation_or_on_sb3_is_refused_by_name():
     with pytest.raises(ConfigError, match="train.backend 'fast' only"):
         check_backend(load_run_config(MIXTURE, ["sac.privileged_critic=true", "train.backend=sb3"]))
     check_backend(load_run_config(MIXTURE, ["sac.privileged_critic=true"]))  # the combination that works
+
+
+def test_vector_training_stores_each_environments_own_draw():
+    from pathtrack.envs.vector_env import make_vector_env
+
+    config = load_run_config(MIXTURE, ["sac.privileged_critic=true", "env.randomization.nominal_probability=0.0"])
+    venv = make_vector_env(config.env, 2)  # randomised arms: the single envs stepped in turn
+    model = _tiny_fast(config, venv)
+    model.learn(venv, 240)
+    stored = model.replay_buffer.privileged[:240]
+    for i, env in enumerate(venv.envs):
+        rows = stored[i::2]  # a vector step stores its transitions in environment order
+        assert np.all(np.any(rows != 0.0, axis=1))  # no nominal episodes here: every draw is non-zero
+        changes = np.flatnonzero(np.any(np.diff(rows, axis=0) != 0, axis=1))
+        assert 1 <= len(changes) <= 2 and np.all(np.diff(changes) >= 50)  # only between episodes of <= 99 steps
+        np.testing.assert_array_equal(rows[-1], env.get_wrapper_attr("_privileged"))
+    assert not np.array_equal(stored[0], stored[1])  # the two envs drew different arms
