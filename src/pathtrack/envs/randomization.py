@@ -85,11 +85,6 @@ PRIVILEGED_SCALES = {
 }
 
 
-def privileged_dim(n_links: int, dof: int, obs_dim: int) -> int:
-    """Length of :func:`privileged_features` for an arm of ``n_links`` bodies and ``dof`` joints."""
-    return 1 + 2 * n_links + 4 * dof + 1 + 6 + obs_dim + 1
-
-
 def privileged_features(p: Perturbation, base, n_links: int, obs_dim: int, nominal_payload_kg: float | None) -> np.ndarray:
     """One episode's draw as a fixed-length float32 vector, zero for the nominal arm (``Perturbation()``).
 
@@ -171,8 +166,9 @@ class PerturbedDynamics(gym.Wrapper):
         self._queue: deque = deque()
         self.log_path = Path(log_path) if log_path is not None else None
         self.episodes = 0
-        self.privileged_dim = privileged_dim(len(self.nominal.links), base.robot.dof, self.observation_space.shape[0])
-        self._privileged = np.zeros(self.privileged_dim, np.float32)
+        # The nominal arm's vector: zeros, and the length every draw's vector has.
+        self._privileged = privileged_features(Perturbation(), base, len(self.nominal.links), self.observation_space.shape[0], None)
+        self.privileged_dim = len(self._privileged)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:

@@ -77,9 +77,9 @@ class ResidualIKAction(gym.Wrapper):
                     f"env.residual_observe_velocity_history = {velocity_history} needs the joint_vel observation term; "
                     f"env.observation_terms is {list(inner_terms)}"
                 )
-            from pathtrack.envs.observations import TERMS
+            from pathtrack.envs.observations import observation_size
 
-            start = sum(TERMS[t][1](dof, base.robot.task_dim) for t in inner_terms[: inner_terms.index("joint_vel")])
+            start = observation_size(inner_terms[: inner_terms.index("joint_vel")], dof, base.robot.task_dim)
             self._joint_vel = slice(start, start + dof)
         added = (
             (("ik_action",) if observe_ik else ())
