@@ -56,8 +56,11 @@ def _unreadable_files(store: Path) -> list[str]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["SIGINT", "SIGTERM", "SIGKILL"])
-def test_killed_sweep_reuses_finished_cells_and_resumes_partial_ones(tmp_path, sig):
+@pytest.mark.parametrize(("sig", "whole_group"), [(signal.SIGINT, True), (signal.SIGTERM, True), (signal.SIGKILL, True),
+                                                  (signal.SIGTERM, False)],
+                         ids=["SIGINT", "SIGTERM", "SIGKILL", "SIGTERM-driver-only"])
+def test_killed_sweep_reuses_finished_cells_and_resumes_partial_ones(tmp_path, sig, whole_group):
+    """Ctrl-C in a terminal reaches the whole group; `kill PID` only the driver, which passes it on."""
     store = tmp_path / "store"
     store.mkdir()
     proc = _start(store)
@@ -73,13 +76,19 @@ def test_killed_sweep_reuses_finished_cells_and_resumes_partial_ones(tmp_path, s
             pytest.skip("the sweep finished before a kill could land mid-way")
         assert time.monotonic() < deadline, "no finished and partial cell within 180 s"
         time.sleep(0.02)
-    os.killpg(proc.pid, sig)
+    (os.killpg if whole_group else os.kill)(proc.pid, sig)
     _, err = proc.communicate(timeout=180)
     if sig == signal.SIGKILL:
         assert proc.returncode == -signal.SIGKILL
     else:
         assert proc.returncode == 130, err
         assert "Traceback" not in err
+        # The partial report is written before the exit, counting every cell trained and evaluated
+        # (a cell stopped during its evaluation has a model but is not yet finished).
+        report = (store / "report/README.md").read_text()
+        finished_now = sum((r.root / "evaluations/nominal.json").is_file() for r in runs)
+        assert f"**Partial: {finished_now} of {len(runs)} cell runs finished**" in report, err
+        assert "(partial: run the same command again to finish)" in err
     assert _unreadable_files(store) == []
 
     finished_at_kill = {r.root: r.model_file.stat().st_mtime_ns for r in runs if r.model_file.is_file()}

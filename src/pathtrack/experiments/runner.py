@@ -139,15 +139,26 @@ def reproduce(
         f"(budget {chosen.name}, {seeds} seed(s), executor {executor.name}"
         + (f", overrides {' '.join(overrides)}" if overrides else "") + f") into {out}")
     started = time.perf_counter()
+    runs = executor.run(tasks, task_fn)
+    stopped_by: KeyboardInterrupt | None = None
     try:
-        for i, (task, outcome, error) in enumerate(executor.run(tasks, task_fn), start=1):
+        for i, (task, outcome, error) in enumerate(runs, start=1):
             if error is not None:
                 result.failures.append((task.label, f"{type(error).__name__}: {error}"))
                 log(f"[{i}/{len(tasks)}] {task.label}: FAILED: {type(error).__name__}: {error}")
                 continue
             result.outcomes.append(outcome)
             log(f"[{i}/{len(tasks)}] {task.label}: {_describe(outcome)}")
+    except KeyboardInterrupt as interrupt:
+        # A pool's driver is stopped by the signal itself (in process, the training catches it and
+        # the cell returns `interrupted`). The report is still written, from what the store holds.
+        stopped_by = interrupt
     finally:
+        # Closing the generator shuts the pool down, which waits for the running cells' checkpoints:
+        # only then does the store say what finished.
+        close = getattr(runs, "close", None)
+        if close is not None:
+            close()
         result.wall_time_s = time.perf_counter() - started
     if write_report:
         from pathtrack.reports.reproduction import write_reproduction_report
@@ -155,7 +166,9 @@ def reproduce(
         result.report = write_reproduction_report(out, experiments, seeds, chosen, wall_time_s=result.wall_time_s,
                                                   overrides=overrides)
         log(f"report: {result.report}" + (" (partial: run the same command again to finish)"
-                                          if result.interrupted or result.failures else ""))
+                                          if stopped_by or result.interrupted or result.failures else ""))
+    if stopped_by is not None:
+        raise stopped_by
     return result
 
 
