@@ -41,6 +41,27 @@ def test_calibration_error_moves_the_arm_but_not_the_ik_model():
     assert blind > 5 * measured
 
 
+def test_model_error_term_shows_the_calibration_error_and_is_zero_on_the_nominal_arm():
+    terms = ["joint_pos", "joint_vel", "target_delta", "model_error"]
+    config = EnvConfig(observation_terms=terms)
+    at = slice(6 + 6 + 3, 6 + 6 + 3 + 3)  # UR5: 6 joints, then the 3-vector p* - p
+    nominal = make_env(config)
+    obs, _ = nominal.reset(seed=0)
+    assert obs.shape == (18,) and np.all(obs[at] == 0.0)
+    for _ in range(5):
+        obs, *_ = nominal.step(np.full(6, 0.5, dtype=np.float32))
+        assert np.abs(obs[at]).max() < 1e-9  # the model is the arm: only rounding
+
+    env = make_env(config, perturbation=CONDITIONS["calibration_1cm_1deg"].perturbation)
+    obs, _ = env.reset(seed=0)
+    base = env.unwrapped
+    for _ in range(3):
+        expected = base.config.target_scale * (base.end_point() - base.kinematics.position(base.joint_positions()))
+        np.testing.assert_allclose(obs[at], expected, rtol=1e-6, atol=1e-7)  # float32 observation
+        assert 0.005 < np.linalg.norm(obs[at]) / base.config.target_scale < 0.03  # the ~1 cm the IK cannot see
+        obs, *_ = env.step(np.zeros(6, dtype=np.float32))
+
+
 def test_weak_joint_saturates_its_motor():
     env = make_env(EnvConfig(), perturbation=CONDITIONS["weak_joint"].perturbation)
     episode = run_episode(env, JacobianIKTracker(), seed=0)

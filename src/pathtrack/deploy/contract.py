@@ -21,6 +21,8 @@ TERM_DOCS: dict[str, tuple[str, bool, str]] = {
     "ee_pos": ("m", True, "end point p in the base frame (x, y[, z])"),
     "target_pos": ("m", True, "the path point p* the next reward is judged against, P*[tau(t+1, n)], base frame"),
     "target_delta": ("m", True, "p* - p: from the end point to the path point P*[tau(t+1, n)], base frame"),
+    "model_error": ("m", True, "p - f(q): the measured end point minus the kinematic model's at the measured angles, "
+                    "base frame (needs the measured end point, as target_delta does)"),
     "joint_pos_ref": ("rad", False, "the joint position reference q_ref the PID tracks"),
     "joint_vel_ref": ("rad/s", False, "the joint velocity reference dq_ref"),
     "ik_action": ("1 (normalised)", False, "the Jacobian IK command for this step in [-1, 1] per joint (residual mode)"),

@@ -41,6 +41,13 @@ def target_delta(env: PathTrackingEnv) -> np.ndarray:
     return env.config.target_scale * (env.next_target() - env.end_point())
 
 
+def model_error(env: PathTrackingEnv) -> np.ndarray:
+    """p - f(q): the measured end point minus where the kinematic model (the Jacobian IK's) puts it at the
+    measured angles. Zero on the nominal arm; a calibration error shows here, which ``target_delta`` alone
+    mixes with the tracking error. Needs no sensor beyond the paper's: its Delta already uses the measured p."""
+    return env.config.target_scale * (env.end_point() - env.kinematics.position(env.joint_positions()))
+
+
 def joint_pos_ref(env: PathTrackingEnv) -> np.ndarray:
     """The joint position reference the PID tracks (not in the paper's observation)."""
     return env.reference.q_ref.copy()
@@ -121,6 +128,7 @@ TERMS: dict[str, tuple[TermFn, Callable[[int, int], int]]] = {
     "ee_pos": (ee_pos, lambda dof, d: d),
     "target_pos": (target_pos, lambda dof, d: d),
     "target_delta": (target_delta, lambda dof, d: d),
+    "model_error": (model_error, lambda dof, d: d),
     "joint_pos_ref": (joint_pos_ref, lambda dof, d: dof),
     "joint_vel_ref": (joint_vel_ref, lambda dof, d: dof),
     "path_window": (path_window, lambda dof, d: len(PATH_WINDOW_OFFSETS) * d),
