@@ -1,0 +1,118 @@
+"""What a bounded residual could do at best: hand-written residuals under the model-mismatch conditions.
+
+    python benchmarks/residual_headroom.py [--config ur5_velocity_residual_mixture] [--scales 0.5 1.0] [--json out.json]
+
+A learned residual sends ``clip(a_ik + scale * r, -1, 1)`` with ``r`` in [-1, 1]. Before asking why
+training does not find a correction, check that one exists within that bound. Three hand-written
+residuals, each run on the config's environment (randomisation off) under every condition of
+``pathtrack robustness`` on the paper's path, one deterministic episode each:
+
+* ``zero``: r = 0, the Jacobian IK itself (a check: equals the IK column of ``pathtrack robustness``);
+* ``measured point``: r = (a_ik_measured - a_ik) / scale, clipped, where a_ik_measured is the IK
+  closing its loop on the measured end point: what a residual that had learned to correct the
+  model's end point would send;
+* ``cancel in-flight``: r = -a_sent_prev / scale, clipped, from the observation's command history:
+  under one step of actuation delay the previous command is still on its way, and the IK, which
+  does not know it, adds its correction again.
+
+Neither is a tracker to ship: each knows which fault it is meant for. They bound what the residual
+structure (its scale, its observation) allows, condition by condition.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from pathtrack.baselines import JacobianIKTracker
+from pathtrack.config import load_run_config
+from pathtrack.envs import make_env
+from pathtrack.envs.mismatch import CONDITIONS
+from pathtrack.envs.observations import observation_size
+from pathtrack.evaluation import run_episode
+
+
+class ZeroResidual:
+    name = "zero"
+
+    def reset(self, env) -> None:
+        pass
+
+    def act(self, obs, env):
+        return np.zeros(env.action_space.shape, dtype=np.float32)
+
+
+class MeasuredPointResidual(ZeroResidual):
+    name = "measured point"
+
+    def __init__(self) -> None:
+        self.measured = JacobianIKTracker(feedback="measured")
+
+    def act(self, obs, env):
+        a_ik = _term(obs, env, "ik_action")
+        a_measured = np.asarray(self.measured.act(obs, env), dtype=np.float32)
+        return np.clip((a_measured - a_ik) / env.get_wrapper_attr("scale"), -1.0, 1.0).astype(np.float32)
+
+
+class CancelInFlightResidual(ZeroResidual):
+    name = "cancel in-flight"
+
+    def act(self, obs, env):
+        dof = env.action_space.shape[0]
+        previous = _term(obs, env, "command_history")[:dof]  # newest first
+        return np.clip(-previous / env.get_wrapper_attr("scale"), -1.0, 1.0).astype(np.float32)
+
+
+def _term(obs: np.ndarray, env, name: str) -> np.ndarray:
+    """One named term of the residual's observation (the env's own terms, then the residual's)."""
+    terms = tuple(env.get_wrapper_attr("observation_terms"))
+    sizes = env.get_wrapper_attr("observation_term_sizes")
+    base = env.unwrapped
+    start = 0
+    for term in terms:
+        size = sizes[term] if term in sizes else observation_size((term,), base.robot.dof, base.robot.task_dim)
+        if term == name:
+            return np.asarray(obs[start:start + size], dtype=np.float32)
+        start += size
+    raise SystemExit(f"the residual observation has no {name!r} term (terms: {list(terms)})")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--config", default="ur5_velocity_residual_mixture")
+    parser.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0])
+    parser.add_argument("--json", help="write the numbers here")
+    args = parser.parse_args()
+
+    rows = []
+    for scale in args.scales:
+        config = load_run_config(args.config, ["env.randomization.enabled=false", "train.eval_dynamics=nominal", "env.observation_noise=false",
+                                               f"env.residual_scale={scale}"])
+        if config.env.action_mode != "residual" or config.env.residual_observe_history < 1 or not config.env.residual_observe_ik:
+            raise SystemExit(f"{args.config}: needs env.action_mode residual with residual_observe_ik and residual_observe_history >= 1")
+        for name, condition in CONDITIONS.items():
+            for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual()):
+                env = make_env(config.env, perturbation=condition.perturbation)
+                m = run_episode(env, tracker, seed=0).metrics()
+                rows.append({"scale": scale, "condition": name, "residual": tracker.name,
+                             "mean_tracking_error_mm": 1000 * m["mean_tracking_error"],
+                             "final_distance_mm": 1000 * m["final_distance"]})
+
+    trackers = ("zero", "measured point", "cancel in-flight")
+    print(f"{args.config}, the paper's path; average error / final distance in mm\n")
+    print("| scale | condition | " + " | ".join(trackers) + " |")
+    print("|---:|---|" + "---:|" * len(trackers))
+    for scale in args.scales:
+        for name in CONDITIONS:
+            cells = {r["residual"]: r for r in rows if r["scale"] == scale and r["condition"] == name}
+            print(f"| {scale:g} | {name} | " + " | ".join(
+                f"{cells[t]['mean_tracking_error_mm']:.1f} / {cells[t]['final_distance_mm']:.1f}" for t in trackers) + " |")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"config": args.config, "rows": rows}, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
