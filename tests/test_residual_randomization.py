@@ -392,3 +392,31 @@ def test_zero_init_action_mean_starts_the_residual_policy_as_the_ik(backend):
         actions[zero] = model.predict(batch, deterministic=True)[0]
     assert np.abs(actions[False]).max() > 1e-3  # the default initialisation sends something
     np.testing.assert_array_equal(actions[True], 0.0)  # zero residual: the policy is the IK
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_reference_history_makes_an_actuation_delay_observable(delay):
+    """The change of the velocity reference between two observations is the increment applied: the
+    command just sent on a prompt arm, the one before it under one step of delay."""
+    terms = ["joint_pos", "joint_vel", "joint_vel_ref", "target_delta"]
+    config = EnvConfig(action_mode="residual", residual_observe_history=2, residual_observe_reference_history=2,
+                       observation_terms=terms)
+    env = make_env(config, perturbation=Perturbation(delay_steps=delay))
+    dof = 6
+    ref_now = slice(2 * dof, 3 * dof)
+    obs, _ = env.reset(seed=0)
+    assert env.get_wrapper_attr("observation_terms")[-3:] == ("ik_action", "command_history", "joint_vel_ref_history")
+    assert obs.shape == (3 * dof + 3 + dof + 2 * dof + 2 * dof,) and not obs[-2 * dof:].any()
+    max_increment = env.unwrapped.reference.max_increment
+    refs = [obs[ref_now].copy()]
+    for value in (0.3, -0.2, 0.1, 0.25):
+        obs, *_ = env.step(np.full(dof, value, np.float32))
+        refs.append(obs[ref_now].copy())
+        sent = obs[-4 * dof:-2 * dof].reshape(2, dof)  # command history, newest first
+        remembered = obs[-2 * dof:].reshape(2, dof)
+        assert np.array_equal(remembered[0], refs[-2]) and np.array_equal(remembered[1], refs[-3] if len(refs) > 2 else 0 * refs[0])
+        applied = (obs[ref_now] - remembered[0]) / max_increment
+        np.testing.assert_allclose(applied, sent[delay], atol=1e-5)
+        assert not np.allclose(applied, sent[1 - delay], atol=1e-3)
+    with pytest.raises(ConfigError, match="needs the joint_vel_ref observation term"):
+        make_env(EnvConfig(action_mode="residual", residual_observe_reference_history=1))

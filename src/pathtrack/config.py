@@ -337,6 +337,14 @@ class EnvConfig(_Strict):
         "noise included; needs the joint_vel term). With the command history they show how the arm answered the "
         "commands sent: a delay or a weak motor is visible there and nowhere in a single observation. Not in the paper.",
     )
+    residual_observe_reference_history: int = Field(
+        default=0,
+        ge=0,
+        le=8,
+        description="Residual mode: append the joint velocity reference of the last k observations (newest first; "
+        "needs the joint_vel_ref term). Its change from one observation to the next is the increment the controller "
+        "applied: with the command history, an actuation delay is observable exactly. Not in the paper.",
+    )
     residual_deadband: float = Field(
         default=0.0,
         ge=0,

@@ -16,7 +16,10 @@ every step cost millimetres), beyond it shrinks towards zero so that +-1 stays r
 penalty is on what is sent. With ``velocity_history = k`` it sees the joint velocities of its last
 k observations (``joint_vel_history``, newest first, taken from the observation as the policy got
 it): beside the commands sent, how the arm answered them, which is where a delay or a weak motor
-shows.
+shows. With ``reference_history = k`` it sees the velocity reference of its last k observations
+(``joint_vel_ref_history``): the change from one to the next is the increment the controller
+applied, which is the command just sent on a prompt arm and the one before it under one step of
+actuation delay, so with the command history the delay is observable exactly.
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ class ResidualIKAction(gym.Wrapper):
         observe_ik: bool = True,
         history: int = 0,
         velocity_history: int = 0,
+        reference_history: int = 0,
         ik: JacobianIKTracker | None = None,
         penalty_weight: float = 0.0,
         deadband: float = 0.0,
@@ -67,40 +71,42 @@ class ResidualIKAction(gym.Wrapper):
         self.deadband = np.float32(deadband)
         if history < 0:
             raise ConfigError(f"env.residual_observe_history must be >= 0, got {history}")
-        if velocity_history < 0:
-            raise ConfigError(f"env.residual_observe_velocity_history must be >= 0, got {velocity_history}")
         inner_terms = tuple(env.get_wrapper_attr("observation_terms"))
-        self._joint_vel = None
-        if velocity_history:
-            if "joint_vel" not in inner_terms:
-                raise ConfigError(
-                    f"env.residual_observe_velocity_history = {velocity_history} needs the joint_vel observation term; "
-                    f"env.observation_terms is {list(inner_terms)}"
-                )
+        # Each remembered term: (name appended, slice of the inner observation, buffer of the last k, newest first).
+        self._remembered: list[tuple[str, slice, np.ndarray]] = []
+        for option, term, k in (("residual_observe_velocity_history", "joint_vel", velocity_history),
+                                ("residual_observe_reference_history", "joint_vel_ref", reference_history)):
+            if k < 0:
+                raise ConfigError(f"env.{option} must be >= 0, got {k}")
+            if not k:
+                continue
+            if term not in inner_terms:
+                raise ConfigError(f"env.{option} = {k} needs the {term} observation term; "
+                                  f"env.observation_terms is {list(inner_terms)}")
             from pathtrack.envs.observations import observation_size
 
-            start = observation_size(inner_terms[: inner_terms.index("joint_vel")], dof, base.robot.task_dim)
-            self._joint_vel = slice(start, start + dof)
+            start = observation_size(inner_terms[: inner_terms.index(term)], dof, base.robot.task_dim)
+            self._remembered.append((f"{term}_history", slice(start, start + dof), np.zeros((int(k), dof), dtype=np.float32)))
         added = (
             (("ik_action",) if observe_ik else ())
             + (("command_history",) if history else ())
-            + (("joint_vel_history",) if velocity_history else ())
+            + tuple(name for name, _, _ in self._remembered)
         )
         self.observation_terms = inner_terms + added
-        self.observation_term_sizes = {"ik_action": dof, "command_history": history * dof, "joint_vel_history": velocity_history * dof}
+        self.observation_term_sizes = {"ik_action": dof, "command_history": history * dof,
+                                       **{name: buffer.size for name, _, buffer in self._remembered}}
         size = env.observation_space.shape[0] + sum(self.observation_term_sizes[t] for t in added)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
         self.history = int(history)
         self._ik_action = np.zeros(dof, dtype=np.float32)
         self._sent = np.zeros((self.history, dof), dtype=np.float32)  # newest first
-        self.velocity_history = int(velocity_history)
-        self._seen_vel = np.zeros((self.velocity_history, dof), dtype=np.float32)  # newest first
         self._last_inner_obs: np.ndarray | None = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self._sent[:] = 0.0
-        self._seen_vel[:] = 0.0  # the arm starts at rest
+        for _, _, buffer in self._remembered:
+            buffer[:] = 0.0  # the arm starts at rest, its velocity reference at zero
         self.ik.reset(self.env)
         self._ik_action = np.asarray(self.ik.act(obs, self.env), dtype=np.float32)
         info["ik_action"] = self._ik_action.copy()
@@ -115,9 +121,9 @@ class ResidualIKAction(gym.Wrapper):
         applied = np.clip(self._ik_action + self.scale * residual, -1.0, 1.0)
         previous = self._last_inner_obs
         obs, reward, terminated, truncated, info = self.env.step(applied)
-        if self.velocity_history:
-            self._seen_vel[1:] = self._seen_vel[:-1]
-            self._seen_vel[0] = previous[self._joint_vel]
+        for _, part, buffer in self._remembered:
+            buffer[1:] = buffer[:-1]
+            buffer[0] = previous[part]
         if self.history:
             self._sent[1:] = self._sent[:-1]
             self._sent[0] = applied
@@ -133,13 +139,12 @@ class ResidualIKAction(gym.Wrapper):
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:
         self._last_inner_obs = obs
-        if not self.observe_ik and not self.history and not self.velocity_history:
+        if not self.observe_ik and not self.history and not self._remembered:
             return obs
         parts = [np.asarray(obs, dtype=np.float32)]
         if self.observe_ik:
             parts.append(self._ik_action)
         if self.history:
             parts.append(self._sent.ravel())
-        if self.velocity_history:
-            parts.append(self._seen_vel.ravel())
+        parts.extend(buffer.ravel() for _, _, buffer in self._remembered)
         return np.concatenate(parts)

@@ -36,6 +36,7 @@ def _residual(env, env_config: EnvConfig):
         observe_ik=env_config.residual_observe_ik,
         history=env_config.residual_observe_history,
         velocity_history=env_config.residual_observe_velocity_history,
+        reference_history=env_config.residual_observe_reference_history,
         penalty_weight=env_config.residual_penalty_weight,
         deadband=env_config.residual_deadband,
     )
