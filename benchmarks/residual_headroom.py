@@ -4,7 +4,7 @@
 
 A learned residual sends ``clip(a_ik + scale * r, -1, 1)`` with ``r`` in [-1, 1]. Before asking why
 training does not find a correction, check that one exists within that bound. Three hand-written
-residuals, each run on the config's environment (randomisation off) under every condition of
+residuals (and a fourth that combines them), each run on the config's environment (randomisation off) under every condition of
 ``pathtrack robustness`` on the paper's path, one deterministic episode each:
 
 * ``zero``: r = 0, the Jacobian IK itself (a check: equals the IK column of ``pathtrack robustness``);
@@ -14,6 +14,10 @@ residuals, each run on the config's environment (randomisation off) under every 
 * ``cancel in-flight``: r = -a_sent_prev / scale, clipped, from the observation's command history:
   under one step of actuation delay the previous command is still on its way, and the IK, which
   does not know it, adds its correction again.
+* ``detect + both``: the two above, the in-flight cancel only once the velocity reference's
+  change between steps has matched the command sent two steps ago (a delayed arm) rather than the
+  last one (a prompt arm), as an exponential vote over the steps: the information
+  ``env.residual_observe_reference_history`` puts in the observation.
 
 Neither is a tracker to ship: each knows which fault it is meant for. They bound what the residual
 structure (its scale, its observation) allows, condition by condition.
@@ -65,6 +69,31 @@ class CancelInFlightResidual(ZeroResidual):
         return np.clip(-previous / env.get_wrapper_attr("scale"), -1.0, 1.0).astype(np.float32)
 
 
+class DetectingResidual(ZeroResidual):
+    name = "detect + both"
+
+    def __init__(self) -> None:
+        self.measured = MeasuredPointResidual()
+
+    def reset(self, env) -> None:
+        self.previous_reference, self.delay_vote = None, 0.0
+
+    def act(self, obs, env):
+        dof = env.action_space.shape[0]
+        sent = _term(obs, env, "command_history").reshape(-1, dof)  # newest first
+        reference = env.unwrapped.reference
+        if self.previous_reference is not None and len(sent) > 1:
+            applied = (reference.dq_ref - self.previous_reference) / reference.max_increment
+            prompt, late = np.linalg.norm(applied - sent[0]), np.linalg.norm(applied - sent[1])
+            if max(prompt, late) > 1e-3:  # the two commands tell apart
+                self.delay_vote = 0.8 * self.delay_vote + 0.2 * float(late < prompt)
+        self.previous_reference = reference.dq_ref.copy()
+        residual = self.measured.act(obs, env)
+        if self.delay_vote > 0.5:
+            residual = residual - sent[0] / env.get_wrapper_attr("scale")
+        return np.clip(residual, -1.0, 1.0).astype(np.float32)
+
+
 def _term(obs: np.ndarray, env, name: str) -> np.ndarray:
     """One named term of the residual's observation (the env's own terms, then the residual's)."""
     terms = tuple(env.get_wrapper_attr("observation_terms"))
@@ -93,14 +122,14 @@ def main() -> None:
         if config.env.action_mode != "residual" or config.env.residual_observe_history < 1 or not config.env.residual_observe_ik:
             raise SystemExit(f"{args.config}: needs env.action_mode residual with residual_observe_ik and residual_observe_history >= 1")
         for name, condition in CONDITIONS.items():
-            for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual()):
+            for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual(), DetectingResidual()):
                 env = make_env(config.env, perturbation=condition.perturbation)
                 m = run_episode(env, tracker, seed=0).metrics()
                 rows.append({"scale": scale, "condition": name, "residual": tracker.name,
                              "mean_tracking_error_mm": 1000 * m["mean_tracking_error"],
                              "final_distance_mm": 1000 * m["final_distance"]})
 
-    trackers = ("zero", "measured point", "cancel in-flight")
+    trackers = ("zero", "measured point", "cancel in-flight", "detect + both")
     print(f"{args.config}, the paper's path; average error / final distance in mm\n")
     print("| scale | condition | " + " | ".join(trackers) + " |")
     print("|---:|---|" + "---:|" * len(trackers))
