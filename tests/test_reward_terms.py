@@ -43,3 +43,20 @@ def test_the_default_reward_has_no_effort_terms_and_weights_are_non_negative():
     assert not env._effort_terms
     with pytest.raises(ConfigError, match="reward_power_weight"):
         PathTrackingEnv(robot="ur5", reward_power_weight=-1.0)
+
+
+def test_log_distance_reward_is_minus_log1p_of_the_distance_over_epsilon():
+    from pathtrack.envs.rewards import log_distance
+
+    assert log_distance(np.zeros(3), np.array([0.3, 0.4, 0.0])) == pytest.approx(-np.log(501.0))  # 0.5 m at 1 mm
+    assert log_distance(np.ones(3), np.ones(3)) == 0.0
+    # The same step under Eq. 15's -d and under log_distance: r_log = -ln(1 + d / eps) with d = -r_paper.
+    plain = PathTrackingEnv(robot="ur5", control_mode="velocity")
+    logged = PathTrackingEnv(robot="ur5", control_mode="velocity", reward="log_distance", reward_log_epsilon=0.002)
+    for env in (plain, logged):
+        env.reset(seed=0)
+    for action in (np.full(6, 0.4), np.full(6, -0.2), np.zeros(6)):
+        r_paper, r_log = plain.step(action)[1], logged.step(action)[1]
+        assert r_paper < 0 and r_log == pytest.approx(-np.log1p(-r_paper / 0.002))
+    with pytest.raises(ConfigError, match="reward_log_epsilon"):
+        PathTrackingEnv(robot="ur5", reward="log_distance", reward_log_epsilon=0.0)

@@ -291,8 +291,13 @@ class EnvConfig(_Strict):
         default="path_end",
         description="When reaching the goal counts: once the path's last point is due (default), or at any step.",
     )
-    reward: Literal["negative_distance", "exp_negative_distance"] | None = Field(
-        default=None, description="None: exp(-d) for the two-link arm (section 4.1), -d otherwise (Eq. 15)."
+    reward: Literal["negative_distance", "exp_negative_distance", "log_distance"] | None = Field(
+        default=None,
+        description="None: exp(-d) for the two-link arm (section 4.1), -d otherwise (Eq. 15). log_distance (not in "
+        "the paper): -ln(1 + d / reward_log_epsilon), which pays for millimetres.",
+    )
+    reward_log_epsilon: float = Field(
+        default=0.001, gt=0, le=0.1, description="log_distance: the distance (m) below which the reward is about -d/epsilon."
     )
     reward_action_rate_weight: float = Field(
         default=0.0, ge=0, description="Reward minus this x ||a_t - a_(t-1)||^2 (normalised actions). 0: the paper's reward."

@@ -30,7 +30,15 @@ def exp_negative_distance(target: np.ndarray, position: np.ndarray) -> float:
     return math.exp(-math.dist(target, position))
 
 
-REWARDS = {"negative_distance": negative_distance, "exp_negative_distance": exp_negative_distance}
+def log_distance(target: np.ndarray, position: np.ndarray, epsilon: float = 0.001) -> float:
+    """Not in the paper: r = -ln(1 + ||p* - p|| / epsilon). About -d/epsilon below epsilon, logarithmic
+    above: going from 12 mm to 3 mm pays as much as from 120 to 30 mm. Eq. 15's -d pays 0.009 a step
+    for the first, which a residual penalty or the terminal bonus outweighs, so millimetres go unlearned."""
+    return -math.log1p(math.dist(target, position) / epsilon)
+
+
+REWARDS = {"negative_distance": negative_distance, "exp_negative_distance": exp_negative_distance,
+           "log_distance": log_distance}
 
 
 def terminal_bonus(config, goal_distance: float) -> float:

@@ -46,6 +46,8 @@ Info                    ``tracking_error`` (distance to the point due now), ``ee
 
 from __future__ import annotations
 
+import functools
+
 import math
 from typing import Any
 
@@ -156,6 +158,8 @@ class PathTrackingEnv(gym.Env):
         if reward not in REWARDS:
             raise ConfigError(f"robot {self.robot.name!r}: reward {reward!r} is not one of {sorted(REWARDS)}")
         self._reward_fn = REWARDS[reward]
+        if reward == "log_distance":
+            self._reward_fn = functools.partial(self._reward_fn, epsilon=cfg.reward_log_epsilon)
 
         self.reference = IncrementalReference(
             cfg.control_mode,
