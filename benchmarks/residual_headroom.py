@@ -1,6 +1,7 @@
 """What a bounded residual could do at best: hand-written residuals under the model-mismatch conditions.
 
-    python benchmarks/residual_headroom.py [--config ur5_velocity_residual_mixture] [--scales 0.5 1.0] [--json out.json]
+    python benchmarks/residual_headroom.py [--config ur5_velocity_residual_mixture] [--scales 0.5 1.0]
+        [--rewards negative_distance log_distance] [--json out.json]
 
 A learned residual sends ``clip(a_ik + scale * r, -1, 1)`` with ``r`` in [-1, 1]. Before asking why
 training does not find a correction, check that one exists within that bound. Three hand-written
@@ -20,7 +21,9 @@ residuals (and a fourth that combines them), each run on the config's environmen
   ``env.residual_observe_reference_history`` puts in the observation.
 
 Neither is a tracker to ship: each knows which fault it is meant for. They bound what the residual
-structure (its scale, its observation) allows, condition by condition.
+structure (its scale, its observation) allows, condition by condition. The second table is each
+one's episode return (residual penalty included) under each reward: a correction the return does
+not prefer to the zero residual is one training has no reason to find.
 """
 
 from __future__ import annotations
@@ -112,22 +115,28 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--config", default="ur5_velocity_residual_mixture")
     parser.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0])
+    parser.add_argument("--rewards", nargs="+", default=["negative_distance", "log_distance"],
+                        help="env.reward values to score the returns under (the first also gives the error table)")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args()
 
     rows = []
     for scale in args.scales:
-        config = load_run_config(args.config, ["env.randomization.enabled=false", "train.eval_dynamics=nominal", "env.observation_noise=false",
-                                               f"env.residual_scale={scale}"])
-        if config.env.action_mode != "residual" or config.env.residual_observe_history < 1 or not config.env.residual_observe_ik:
-            raise SystemExit(f"{args.config}: needs env.action_mode residual with residual_observe_ik and residual_observe_history >= 1")
-        for name, condition in CONDITIONS.items():
-            for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual(), DetectingResidual()):
-                env = make_env(config.env, perturbation=condition.perturbation)
-                m = run_episode(env, tracker, seed=0).metrics()
-                rows.append({"scale": scale, "condition": name, "residual": tracker.name,
-                             "mean_tracking_error_mm": 1000 * m["mean_tracking_error"],
-                             "final_distance_mm": 1000 * m["final_distance"]})
+        for reward in args.rewards:
+            config = load_run_config(args.config, ["env.randomization.enabled=false", "train.eval_dynamics=nominal",
+                                                   "env.observation_noise=false", f"env.residual_scale={scale}",
+                                                   f"env.reward={reward}"])
+            if config.env.action_mode != "residual" or config.env.residual_observe_history < 1 or not config.env.residual_observe_ik:
+                raise SystemExit(f"{args.config}: needs env.action_mode residual with residual_observe_ik and residual_observe_history >= 1")
+            for name, condition in CONDITIONS.items():
+                for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual(), DetectingResidual()):
+                    env = make_env(config.env, perturbation=condition.perturbation)
+                    episode = run_episode(env, tracker, seed=0)
+                    m = episode.metrics()
+                    rows.append({"scale": scale, "reward": reward, "condition": name, "residual": tracker.name,
+                                 "mean_tracking_error_mm": 1000 * m["mean_tracking_error"],
+                                 "final_distance_mm": 1000 * m["final_distance"],
+                                 "return": float(episode.rewards.sum())})
 
     trackers = ("zero", "measured point", "cancel in-flight", "detect + both")
     print(f"{args.config}, the paper's path; average error / final distance in mm\n")
@@ -135,9 +144,18 @@ def main() -> None:
     print("|---:|---|" + "---:|" * len(trackers))
     for scale in args.scales:
         for name in CONDITIONS:
-            cells = {r["residual"]: r for r in rows if r["scale"] == scale and r["condition"] == name}
+            cells = {r["residual"]: r for r in rows if r["scale"] == scale and r["condition"] == name and r["reward"] == args.rewards[0]}
             print(f"| {scale:g} | {name} | " + " | ".join(
                 f"{cells[t]['mean_tracking_error_mm']:.1f} / {cells[t]['final_distance_mm']:.1f}" for t in trackers) + " |")
+    print("\nepisode return (residual penalty included); bold: above the zero residual's\n")
+    print("| scale | reward | condition | " + " | ".join(trackers) + " |")
+    print("|---:|---|---|" + "---:|" * len(trackers))
+    for scale in args.scales:
+        for reward in args.rewards:
+            for name in CONDITIONS:
+                cells = {r["residual"]: r["return"] for r in rows if r["scale"] == scale and r["condition"] == name and r["reward"] == reward}
+                print(f"| {scale:g} | {reward} | {name} | " + " | ".join(
+                    (f"**{cells[t]:.1f}**" if cells[t] > cells["zero"] else f"{cells[t]:.1f}") for t in trackers) + " |")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"config": args.config, "rows": rows}, fh, indent=1)
