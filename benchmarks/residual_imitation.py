@@ -1,0 +1,129 @@
+"""Can the residual's observation and the actor's network represent the calibration correction at all?
+
+    python benchmarks/residual_imitation.py [--teacher measured|detect]
+        [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
+        [--seed 0] [--json out.json]
+
+Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
+residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
+point would add). Its actions are recorded on the residual mixture's calibration draws (half the
+episodes the nominal arm, the others the forearm off by up to 1 cm / 1 deg; the teacher's action
+with N(0, 0.3) noise in half the steps, so that the states off its path are seen too), a network
+of the actor's shape (two hidden layers of 256, ReLU, tanh out) is fitted to them by regression, and
+the clone is run as the residual policy under the nominal, calibration and weak-joint conditions.
+If the clone tracks as the teacher does, the observation carries what the correction needs and the
+network can hold it: a trained residual that does not find it is limited by its training signal.
+
+``--teacher detect`` clones the "detect + both" residual instead, on draws of one step of delay (or
+none) as well as the calibration, with ``residual_observe_reference_history: 2`` in the observation
+(the teacher's vote has memory; the clone must tell a delayed arm from the reference history alone).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+import torch
+
+from pathtrack.config import load_run_config
+from pathtrack.envs import make_env
+from pathtrack.envs.mismatch import CONDITIONS
+from pathtrack.evaluation import run_episode
+from residual_headroom import DetectingResidual, MeasuredPointResidual, ZeroResidual  # the sibling script (benchmarks/ is on sys.path)
+
+#: The residual mixture with every draw switched off but the calibration (and the delay, set per teacher).
+OTHER_DRAWS_OFF = [
+    "env.randomization.payload_kg=[0.5,0.5]", "env.randomization.link_mass=0", "env.randomization.link_inertia=0",
+    "env.randomization.damping_scale=[1,1]", "env.randomization.friction=[0,0]", "env.randomization.pid_gains=0",
+    "env.randomization.control_jitter=0",
+    "env.randomization.weak_joint_probability=0", "env.randomization.observation_noise=0",
+    "env.randomization.observation_bias=0",
+]
+
+
+class ClonedResidual(ZeroResidual):
+    name = "clone"
+
+    def __init__(self, net: torch.nn.Module) -> None:
+        self.net = net
+
+    def act(self, obs, env):
+        with torch.no_grad():
+            return self.net(torch.as_tensor(obs[None], dtype=torch.float32)).numpy()[0]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--terms", default="joint_pos,joint_vel,joint_vel_ref,target_delta,model_error",
+                        help="env.observation_terms, comma-separated")
+    parser.add_argument("--teacher", choices=("measured", "detect"), default="measured")
+    parser.add_argument("--episodes", type=int, default=120)
+    parser.add_argument("--iterations", type=int, default=4000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", help="write the numbers here")
+    args = parser.parse_args()
+    torch.manual_seed(args.seed)
+    torch.set_num_threads(1)
+    rng = np.random.default_rng(args.seed)
+    terms = [f"env.observation_terms=[{args.terms}]"]
+    if args.teacher == "detect":
+        terms.append("env.residual_observe_reference_history=2")
+        draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,1]"]
+        teacher, conditions = DetectingResidual(), ("nominal", "delay_1_step", "calibration_1cm_1deg", "weak_joint")
+    else:
+        draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,0]"]
+        teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
+    started = time.perf_counter()
+
+    env = make_env(load_run_config("ur5_velocity_residual_mixture", [*draws, *terms]).env)
+    observations, targets = [], []
+    for episode in range(args.episodes):
+        obs, _ = env.reset(seed=1000 + args.seed * args.episodes + episode)
+        teacher.reset(env)
+        done = False
+        while not done:
+            target = teacher.act(obs, env)
+            observations.append(obs.copy())
+            targets.append(target)
+            sent = target
+            if rng.random() < 0.5:
+                sent = np.clip(target + 0.3 * rng.standard_normal(target.shape), -1.0, 1.0).astype(np.float32)
+            obs, _, terminated, truncated, _ = env.step(sent)
+            done = terminated or truncated
+    x, y = torch.tensor(np.array(observations)), torch.tensor(np.array(targets))
+
+    net = torch.nn.Sequential(torch.nn.Linear(x.shape[1], 256), torch.nn.ReLU(), torch.nn.Linear(256, 256), torch.nn.ReLU(),
+                              torch.nn.Linear(256, y.shape[1]), torch.nn.Tanh())
+    optimiser = torch.optim.Adam(net.parameters(), lr=1e-3)
+    for _ in range(args.iterations):
+        batch = torch.randint(0, len(x), (256,))
+        loss = ((net(x[batch]) - y[batch]) ** 2).mean()
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+    with torch.no_grad():
+        fit = float(((net(x) - y) ** 2).mean())
+
+    evaluation = load_run_config("ur5_velocity_residual_mixture", [*terms, "env.randomization.enabled=false",
+                                                                   "train.eval_dynamics=nominal"]).env
+    rows = {}
+    for name in conditions:
+        for tracker in (ZeroResidual(), teacher, ClonedResidual(net)):
+            m = run_episode(make_env(evaluation, perturbation=CONDITIONS[name].perturbation), tracker, seed=0).metrics()
+            rows.setdefault(name, {})[tracker.name] = (1000 * m["mean_tracking_error"], 1000 * m["final_distance"])
+    print(f"teacher {teacher.name!r}; terms [{args.terms}]; {len(x)} samples from {args.episodes} episodes; mean |teacher action| "
+          f"{float(y.abs().mean()):.3f}; fit MSE {fit:.4f}; {time.perf_counter() - started:.0f} s\n")
+    print(f"| condition | zero (= IK) | teacher ({teacher.name}) | clone |\n|---|---:|---:|---:|")
+    for name, cells in rows.items():
+        print(f"| {name} | " + " | ".join(f"{e:.1f} / {f:.1f}" for e, f in cells.values()) + " |")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit, "seed": args.seed,
+                       "mm_average_final": rows}, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
