@@ -37,7 +37,7 @@ from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
-from pathtrack.envs.observations import observation_size
+from pathtrack.deploy.contract import observation_layout, observation_terms_and_sizes
 from pathtrack.evaluation import run_episode
 
 
@@ -98,16 +98,11 @@ class DetectingResidual(ZeroResidual):
 
 
 def _term(obs: np.ndarray, env, name: str) -> np.ndarray:
-    """One named term of the residual's observation (the env's own terms, then the residual's)."""
-    terms = tuple(env.get_wrapper_attr("observation_terms"))
-    sizes = env.get_wrapper_attr("observation_term_sizes")
-    base = env.unwrapped
-    start = 0
-    for term in terms:
-        size = sizes[term] if term in sizes else observation_size((term,), base.robot.dof, base.robot.task_dim)
-        if term == name:
-            return np.asarray(obs[start:start + size], dtype=np.float32)
-        start += size
+    """One named term of the residual's observation, located as the export contract locates it."""
+    terms, sizes = observation_terms_and_sizes(env)
+    for entry in observation_layout(terms, sizes, target_scale=1.0):
+        if entry["term"] == name:
+            return np.asarray(obs[entry["start"]:entry["stop"]], dtype=np.float32)
     raise SystemExit(f"the residual observation has no {name!r} term (terms: {list(terms)})")
 
 

@@ -55,6 +55,19 @@ def observation_layout(terms: tuple[str, ...], sizes: dict[str, int], target_sca
     return layout
 
 
+def observation_terms_and_sizes(env) -> tuple[tuple[str, ...], dict[str, int]]:
+    """The (wrapped) environment's observation terms in order and each one's length."""
+    base = env.unwrapped
+    terms = tuple(getattr(env, "observation_terms", base.observation_terms))
+    sizes = dict(getattr(env, "observation_term_sizes", {}))
+    from pathtrack.envs import observations
+
+    for t in terms:
+        if t not in sizes:
+            sizes[t] = observations.TERMS[t][1](base.robot.dof, base.robot.task_dim)
+    return terms, sizes
+
+
 def build_contract(config: RunConfig, env, source: dict | None = None) -> dict:
     """The contract of a policy trained with ``config``; ``env`` is the (wrapped) environment it acts in."""
     cfg = config.env
@@ -63,13 +76,7 @@ def build_contract(config: RunConfig, env, source: dict | None = None) -> dict:
     mode = cfg.control_mode
     max_inc = cfg.resolved_max_increment
     unit = "rad" if mode is ControlMode.POSITION else "rad/s"
-    terms = tuple(getattr(env, "observation_terms", base.observation_terms))
-    sizes = dict(getattr(env, "observation_term_sizes", {}))
-    from pathtrack.envs import observations
-
-    for t in terms:
-        if t not in sizes:
-            sizes[t] = observations.TERMS[t][1](robot.dof, robot.task_dim)
+    terms, sizes = observation_terms_and_sizes(env)
     layout = observation_layout(terms, sizes, cfg.target_scale)
     obs_dim = int(env.observation_space.shape[0])
     if layout and layout[-1]["stop"] != obs_dim:

@@ -47,7 +47,6 @@ Info                    ``tracking_error`` (distance to the point due now), ``ee
 from __future__ import annotations
 
 import functools
-
 import math
 from typing import Any
 
