@@ -2,14 +2,14 @@
 
     python benchmarks/residual_imitation.py [--teacher measured|detect]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--json out.json]
+        [--seed 0] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
 point would add). Its actions are recorded on the residual mixture's calibration draws (half the
 episodes the nominal arm, the others the forearm off by up to 1 cm / 1 deg; the teacher's action
 with N(0, 0.3) noise in half the steps, so that the states off its path are seen too), a network
-of the actor's shape (two hidden layers of 256, ReLU, tanh out) is fitted to them by regression, and
+of the actor's shape (the config's ``sac.hidden_sizes``, ReLU, tanh out) is fitted to them by regression, and
 the clone is run as the residual policy under the nominal, calibration and weak-joint conditions.
 If the clone tracks as the teacher does, the observation carries what the correction needs and the
 network can hold it: a trained residual that does not find it is limited by its training signal.
@@ -17,6 +17,9 @@ network can hold it: a trained residual that does not find it is limited by its 
 ``--teacher detect`` clones the "detect + both" residual instead, on draws of one step of delay (or
 none) as well as the calibration, with ``residual_observe_reference_history: 2`` in the observation
 (the teacher's vote has memory; the clone must tell a delayed arm from the reference history alone).
+
+``--save`` writes the clone as a NumPy actor (its log-std head a constant ``--log-std``), which
+``sac.actor_init`` starts a SAC training from (docs/robustness.md, "Session 11").
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
+from pathtrack.training.numpy_policy import NumpyActor
 from residual_headroom import DetectingResidual, MeasuredPointResidual, ZeroResidual  # the sibling script (benchmarks/ is on sys.path)
 
 #: The residual mixture with every draw switched off but the calibration (and the delay, set per teacher).
@@ -64,6 +68,9 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=4000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", help="write the numbers here")
+    parser.add_argument("--save", help="write the clone here as a NumPy actor (.npz) for sac.actor_init")
+    parser.add_argument("--hidden", help="hidden layer widths, comma-separated (default: the config's sac.hidden_sizes)")
+    parser.add_argument("--log-std", type=float, default=-2.0, help="the saved actor's constant log-std")
     args = parser.parse_args()
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
@@ -78,7 +85,8 @@ def main() -> None:
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
     started = time.perf_counter()
 
-    env = make_env(load_run_config("ur5_velocity_residual_mixture", [*draws, *terms]).env)
+    config = load_run_config("ur5_velocity_residual_mixture", [*draws, *terms])
+    env = make_env(config.env)
     observations, targets = [], []
     for episode in range(args.episodes):
         obs, _ = env.reset(seed=1000 + args.seed * args.episodes + episode)
@@ -95,8 +103,9 @@ def main() -> None:
             done = terminated or truncated
     x, y = torch.tensor(np.array(observations)), torch.tensor(np.array(targets))
 
-    net = torch.nn.Sequential(torch.nn.Linear(x.shape[1], 256), torch.nn.ReLU(), torch.nn.Linear(256, 256), torch.nn.ReLU(),
-                              torch.nn.Linear(256, y.shape[1]), torch.nn.Tanh())
+    sizes = [x.shape[1], *([int(h) for h in args.hidden.split(",")] if args.hidden else config.sac.hidden_sizes)]
+    layers = [m for i, o in zip(sizes[:-1], sizes[1:]) for m in (torch.nn.Linear(i, o), torch.nn.ReLU())]
+    net = torch.nn.Sequential(*layers, torch.nn.Linear(sizes[-1], y.shape[1]), torch.nn.Tanh())
     optimiser = torch.optim.Adam(net.parameters(), lr=1e-3)
     for _ in range(args.iterations):
         batch = torch.randint(0, len(x), (256,))
@@ -119,6 +128,15 @@ def main() -> None:
     print(f"| condition | zero (= IK) | teacher ({teacher.name}) | clone |\n|---|---:|---:|---:|")
     for name, cells in rows.items():
         print(f"| {name} | " + " | ".join(f"{e:.1f} / {f:.1f}" for e, f in cells.values()) + " |")
+    if args.save:
+        linear = [m for m in net if isinstance(m, torch.nn.Linear)]
+        weights = [m.weight.detach().numpy().T.copy() for m in linear]
+        biases = [m.bias.detach().numpy().copy() for m in linear]
+        act_dim = y.shape[1]  # the SAC actor's last layer: the clone's mean, then a constant log-std
+        weights[-1] = np.concatenate([weights[-1], np.zeros((sizes[-1], act_dim), np.float32)], 1)
+        biases[-1] = np.concatenate([biases[-1], np.full(act_dim, args.log_std, np.float32)])
+        NumpyActor(weights, biases, env.action_space.low, env.action_space.high).save(args.save)
+        print(f"clone saved to {args.save}")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit, "seed": args.seed,

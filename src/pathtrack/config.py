@@ -580,7 +580,8 @@ class _OffPolicyConfig(_Strict):
         kwargs = self.model_dump(
             exclude={
                 "hidden_sizes", "critic_layer_norm", "learning_rate_end", "zero_init_action_mean", "matmul_precision",
-                "privileged_critic",
+                "privileged_critic", "actor_init", "actor_init_log_std", "critic_warmup_steps", "warmup_actions",
+                "actor_anchor_weight",
             }  # fmt: skip
         )
         if self.learning_rate_end is not None:
@@ -613,6 +614,40 @@ class SACConfig(_OffPolicyConfig):
         "the paper's 128 (benchmarks/update_cost.py; pathtrack.training.precision).",
     )
 
+    actor_init: str | None = Field(
+        default=None,
+        description="Start the actor from these weights instead of a random draw: an exported NumPy actor (.npz, "
+        "`pathtrack export RUN --format numpy`) or a fast-backend model.zip, of this run's observation size, action size "
+        "and sac.hidden_sizes. For fine-tuning a trained or behaviour-cloned policy (docs/robustness.md). Needs "
+        "train.backend 'fast'. Not in the paper.",
+    )
+    actor_init_log_std: float | None = Field(
+        default=None,
+        ge=-20.0,
+        le=2.0,
+        description="With actor_init: replace the file's log-std head by this constant (its weights zeroed), e.g. -2 "
+        "for a clone that has no exploration noise of its own. None keeps the file's.",
+    )
+    critic_warmup_steps: int = Field(
+        default=0,
+        ge=0,
+        description="The first this many gradient steps update the critics (and the entropy weight) but not the actor, so "
+        "that an actor_init policy is not pulled by an untrained critic. 0: SAC as the paper. Needs train.backend 'fast'.",
+    )
+    actor_anchor_weight: float = Field(
+        default=0.0,
+        ge=0.0,
+        description="With actor_init: add weight * mean|Q| * mean((a - a_0)^2) to the actor loss, a_0 the initial actor's "
+        "deterministic action (TD3+BC's scale-free behaviour-cloning term, towards the initial actor), so that "
+        "fine-tuning moves away from it only where the critic is sure. 0: none. Needs train.backend 'fast'.",
+    )
+    warmup_actions: Literal["uniform", "policy"] = Field(
+        default="uniform",
+        description="The first learning_starts actions: uniform random (SB3, the paper) or the actor's own stochastic "
+        "actions (for an actor_init policy, whose replay should start with its own behaviour). 'policy' needs "
+        "train.backend 'fast'.",
+    )
+
     privileged_critic: bool = Field(
         default=False,
         description="Asymmetric actor-critic: the critics also read the episode's dynamics draw (payload, gains, "
@@ -625,7 +660,20 @@ class SACConfig(_OffPolicyConfig):
     def _entropy_weight(self) -> SACConfig:
         if isinstance(self.ent_coef, float) and self.ent_coef < 0:
             raise ValueError("ent_coef must be >= 0 or 'auto'")
+        if self.actor_init_log_std is not None and self.actor_init is None:
+            raise ValueError("actor_init_log_std replaces the log-std head of an actor_init file; set actor_init too")
+        if self.actor_anchor_weight and self.actor_init is None:
+            raise ValueError("actor_anchor_weight pulls the actor towards its actor_init weights; set actor_init too")
+        if self.actor_init is not None and self.zero_init_action_mean:
+            raise ValueError("actor_init and zero_init_action_mean both set the actor's first weights; choose one")
         return self
+
+    def fast_only_options(self) -> list[str]:
+        """The options set here that only train.backend 'fast' implements."""
+        options = {"privileged_critic": self.privileged_critic, "actor_init": self.actor_init is not None,
+                   "critic_warmup_steps": self.critic_warmup_steps > 0,
+                   "actor_anchor_weight": self.actor_anchor_weight > 0, "warmup_actions": self.warmup_actions != "uniform"}
+        return [f"sac.{name}" for name, used in options.items() if used]
 
 
 class DQNConfig(_OffPolicyConfig):

@@ -60,9 +60,12 @@ def check_backend(config: RunConfig) -> None:
             f"train.backend 'fast' implements SAC only, this run uses {config.algorithm.upper()}; "
             "set train.backend to 'sb3' (allowed: 'sb3', 'fast')"
         )
+    if config.algorithm == "sac" and config.train.backend != "fast" and config.sac.fast_only_options():
+        raise ConfigError(
+            f"{', '.join(config.sac.fast_only_options())}: implemented by train.backend 'fast' only, this run uses "
+            f"'{config.train.backend}' (set train.backend: fast)"
+        )
     if config.algorithm == "sac" and config.sac.privileged_critic:
-        if config.train.backend != "fast":
-            raise ConfigError("sac.privileged_critic (an asymmetric critic) is implemented by train.backend 'fast' only, this run uses 'sb3'")
         if not config.env.randomization.enabled:
             raise ConfigError(
                 "sac.privileged_critic needs env.randomization.enabled: true (the critic reads each episode's dynamics draw; "

@@ -21,6 +21,13 @@ the same hyperparameters, schedule and formulas; only the implementation differs
      (their weights held fixed); one Adam step on the actor.
   6. Polyak: ``target = (1 - tau) * target + tau * critic``.
 
+* **Starting from a given actor** (``sac.actor_init``, :meth:`FastSAC.initialise_actor`; not in the paper
+  nor in SB3): the actor's weights are copied from an exported actor (for example a behaviour-cloned
+  one), and ``critic_warmup_steps`` gradient steps update the critics only, so that the first actor
+  steps follow a critic that has seen the initial policy's returns rather than a random one;
+  ``actor_anchor_weight`` w adds ``w * mean|Q| * mean((tanh(mean) - tanh(mean_0))^2)`` to the actor
+  loss, ``mean_0`` the initial actor's output (a behaviour-cloning term in TD3+BC's scale-free form,
+  Fujimoto & Gu 2021, towards the initial actor rather than the replayed actions).
 * **Asymmetric critic** (``privileged_dim > 0``, ``sac.privileged_critic``; not in the paper nor in
   SB3): the critics read ``concat(obs, privileged, a)``, where ``privileged`` is the episode's
   dynamics draw that the environment reports in ``info["privileged"]``
@@ -30,7 +37,8 @@ the same hyperparameters, schedule and formulas; only the implementation differs
   ``privileged`` for ``obs'`` (a draw lasts the episode).
 * **Schedule**, as SB3 with ``train_freq=1, gradient_steps=1``: each environment step stores one
   transition, then (once more than ``learning_starts`` steps were taken) does ``gradient_steps``
-  updates. The first ``learning_starts`` actions are uniform random. With ``learning_rate_end``
+  updates. The first ``learning_starts`` actions are uniform random
+  (or, with ``warmup_actions='policy'``, the actor's own stochastic actions). With ``learning_rate_end``
   every optimiser's rate goes linearly from ``learning_rate`` to it over the ``learn`` call
   (SB3's ``LinearSchedule`` at progress ``num_timesteps / total_timesteps``).
 
@@ -361,6 +369,9 @@ class FastSAC:
         zero_init_action_mean: bool = False,
         matmul_precision: str = "float32",
         privileged_dim: int = 0,
+        critic_warmup_steps: int = 0,
+        warmup_actions: str = "uniform",
+        actor_anchor_weight: float = 0.0,
         seed: int = 0,
     ) -> None:
         check_matmul_precision(matmul_precision)
@@ -382,8 +393,17 @@ class FastSAC:
             "matmul_precision": str(matmul_precision),
             "seed": int(seed),
         }
-        if privileged_dim:  # only then, so that the files of runs without it are as before
+        # Only when set, so that the files of runs without them are as before.
+        if privileged_dim:
             self.hyper["privileged_dim"] = int(privileged_dim)
+        if critic_warmup_steps:
+            self.hyper["critic_warmup_steps"] = int(critic_warmup_steps)
+        if warmup_actions not in ("uniform", "policy"):
+            raise ValueError(f"warmup_actions must be 'uniform' or 'policy', not {warmup_actions!r}")
+        if warmup_actions != "uniform":
+            self.hyper["warmup_actions"] = warmup_actions
+        if actor_anchor_weight:
+            self.hyper["actor_anchor_weight"] = float(actor_anchor_weight)
         self.privileged_dim = int(privileged_dim)
         self.low = np.asarray(low, np.float32).reshape(self.act_dim)
         self.high = np.asarray(high, np.float32).reshape(self.act_dim)
@@ -401,6 +421,10 @@ class FastSAC:
         if zero_init_action_mean:  # after the draws, so the generator's stream is the same either way
             self.actor.W[-1][:, : self.act_dim] = 0.0
             self.actor.b[-1][: self.act_dim] = 0.0
+        # The actor as it started (sac.actor_anchor_weight pulls the actor's deterministic action towards it).
+        self.actor_anchor = FlatParams([self.obs_dim, *h, 2 * self.act_dim]) if actor_anchor_weight else None
+        if self.actor_anchor is not None:
+            self.actor_anchor.data.copy_(self.actor.data)
         self.critic_target = self.critic.data.clone()
         self._target = FlatParams.__new__(FlatParams)  # views of critic_target, same layout as the critic
         self._target.W = [self._view(self.critic_target, self.critic, w) for w in self.critic.W]
@@ -440,9 +464,45 @@ class FastSAC:
         kw = sac_config.model_dump()
         if kw.pop("privileged_critic", False):
             kw["privileged_dim"] = _privileged_dim(env)
+        actor_init, log_std = kw.pop("actor_init", None), kw.pop("actor_init_log_std", None)
         obs_space = getattr(env, "single_observation_space", env.observation_space)  # a vector env's per-env spaces
         act_space = getattr(env, "single_action_space", env.action_space)
-        return cls(obs_space.shape[0], act_space.shape[0], act_space.low, act_space.high, seed=seed, **kw)
+        model = cls(obs_space.shape[0], act_space.shape[0], act_space.low, act_space.high, seed=seed, **kw)
+        if actor_init is not None:
+            model.initialise_actor(actor_init, log_std)
+        return model
+
+    def initialise_actor(self, path: str | Path, log_std: float | None = None) -> None:
+        """Copy an exported actor's weights (``NumpyActor.load``: .npz or fast model.zip) into this untrained actor.
+
+        ``log_std``: replace the file's log-std head by this constant (weights 0, bias ``log_std``). The file
+        and the value are recorded in ``hyper`` (provenance only: a saved model holds the weights themselves).
+        """
+        path = Path(path)
+        try:
+            source = NumpyActor.load(path)
+        except (FileNotFoundError, ValueError, OSError, zipfile.BadZipFile) as exc:
+            raise ValueError(f"sac.actor_init: cannot read an actor from {path} ({exc})") from None
+        wanted = [self.obs_dim, *self.hyper["hidden_sizes"], 2 * self.act_dim]
+        found = [source.weights[0].shape[0], *(w.shape[1] for w in source.weights)]
+        if found != wanted:
+            raise ValueError(
+                f"sac.actor_init: {path} has layer sizes {found} (observation, hidden..., 2 x action); this run's actor "
+                f"needs {wanted} (its env's observation and action sizes and sac.hidden_sizes)"
+            )
+        if not (np.allclose(source.low, self.low) and np.allclose(source.high, self.high)):
+            raise ValueError(f"sac.actor_init: {path} acts in bounds [{source.low}, {source.high}], this run's are [{self.low}, {self.high}]")
+        for w, b, src_w, src_b in zip(self.actor.W, self.actor.b, source.weights, source.biases):
+            w.copy_(torch.from_numpy(np.asarray(src_w, np.float32)))
+            b.copy_(torch.from_numpy(np.asarray(src_b, np.float32)))
+        if log_std is not None:
+            self.actor.W[-1][:, self.act_dim :] = 0.0
+            self.actor.b[-1][self.act_dim :] = float(log_std)
+        if self.actor_anchor is not None:
+            self.actor_anchor.data.copy_(self.actor.data)
+        self.hyper["actor_init"] = str(path)
+        if log_std is not None:
+            self.hyper["actor_init_log_std"] = float(log_std)
 
     # --- acting --------------------------------------------------------------------------------
     def _scale(self, a: np.ndarray) -> np.ndarray:
@@ -505,9 +565,17 @@ class FastSAC:
         first_is_min = q_pi[0] <= q_pi[1]  # torch.min(dim) picks the first of equal values
         d_q = torch.stack([first_is_min, ~first_is_min]).to(q_pi.dtype).mul_(-1.0 / B).unsqueeze(-1)
         d_a = _mlp_backward(self.critic, x_pi, pi_hidden, d_q, write_grads=False, input_cols=slice(self.obs_dim + self.privileged_dim, None)).sum(0)
-        d_out = _squash_backward(d_a, alpha / B, squash_cache)
-        _mlp_backward(self.actor, obs, actor_hidden, d_out, write_grads=True)
-        self.actor_opt.step()
+        #    Skipped during the critic warm-up (sac.critic_warmup_steps), which leaves an initialised actor as it is.
+        if self.n_updates >= hp.get("critic_warmup_steps", 0):
+            d_out = _squash_backward(d_a, alpha / B, squash_cache)
+            if self.actor_anchor is not None:
+                # + c * mean_{batch, dims} (tanh(mean) - tanh(mean_0))^2, c = weight * mean|Q| (TD3+BC's scale-free form).
+                anchor_out, _ = _mlp_forward(self.actor_anchor, obs)
+                a_mean, a_anchor = torch.tanh(out_both[:B, :A]), torch.tanh(anchor_out[:, :A])
+                c = hp["actor_anchor_weight"] * float(q_pi.min(0).values.abs().mean())
+                d_out[:, :A] += (2.0 * c / (B * A)) * (a_mean - a_anchor) * (1.0 - a_mean * a_mean)
+            _mlp_backward(self.actor, obs, actor_hidden, d_out, write_grads=True)
+            self.actor_opt.step()
 
         # 6. Polyak averaging, in SB3's arithmetic (mul then add).
         self.critic_target.mul_(1.0 - hp["tau"]).add_(self.critic.data, alpha=hp["tau"])
@@ -568,12 +636,13 @@ class FastSAC:
         if hasattr(env, "num_envs"):
             return self._learn_vector(env, total_timesteps, callback)
         starts = self.hyper["learning_starts"]
+        policy_warmup = self.hyper.get("warmup_actions") == "policy"
         if self._obs is None:
             self._begin_episode(env)
         rng, actor, buf = self.rng, self.numpy_actor, self.replay_buffer
         while self.num_timesteps < total_timesteps:
             obs = self._obs
-            if self.num_timesteps < starts:
+            if self.num_timesteps < starts and not policy_warmup:
                 a = rng.uniform(-1.0, 1.0, self.act_dim).astype(np.float32)
             else:
                 a = actor.squashed(obs, rng.standard_normal(self.act_dim).astype(np.float32))
@@ -607,6 +676,7 @@ class FastSAC:
         Resuming starts N fresh episodes (the exact mid-episode resume is for one environment).
         """
         starts = self.hyper["learning_starts"]
+        policy_warmup = self.hyper.get("warmup_actions") == "policy"
         n = venv.num_envs
         if getattr(self, "_vec_obs", None) is None or len(self._vec_obs) != n:
             seeds = [self._episode_seed(self.episode_index + i) for i in range(n)]
@@ -619,7 +689,7 @@ class FastSAC:
         rng, actor, buf = self.rng, self.numpy_actor, self.replay_buffer
         while self.num_timesteps < total_timesteps:
             obs = self._vec_obs
-            if self.num_timesteps < starts:
+            if self.num_timesteps < starts and not policy_warmup:
                 a = rng.uniform(-1.0, 1.0, (n, self.act_dim)).astype(np.float32)
             else:
                 a = actor.squashed(obs, rng.standard_normal((n, self.act_dim)).astype(np.float32))
@@ -691,6 +761,8 @@ class FastSAC:
             "critic_target": self.critic_target.numpy(),
             "torch_rng": self.gen.get_state().numpy(),
         }
+        if self.actor_anchor is not None:
+            arrays["actor_anchor"] = self.actor_anchor.data.numpy()
         opts = {"actor_opt": self.actor_opt, "critic_opt": self.critic_opt}
         if self.alpha_opt is not None:
             opts["alpha_opt"] = self.alpha_opt
@@ -724,10 +796,15 @@ class FastSAC:
                 raise ValueError(f"{path}: unsupported fast-SAC model format {meta.get('format')!r} v{meta.get('version')}")
             with np.load(io.BytesIO(zf.read("arrays.npz"))) as data:
                 arrays = {k: data[k] for k in data.files}
-        model = cls(meta["obs_dim"], meta["act_dim"], meta["low"], meta["high"], **meta["hyper"])
+        hyper = dict(meta["hyper"])
+        provenance = {key: hyper.pop(key) for key in ("actor_init", "actor_init_log_std") if key in hyper}  # the weights are below
+        model = cls(meta["obs_dim"], meta["act_dim"], meta["low"], meta["high"], **hyper)
+        model.hyper.update(provenance)
         model.actor.data.copy_(torch.from_numpy(arrays["actor"]))
         model.critic.data.copy_(torch.from_numpy(arrays["critic"]))
         model.critic_target.copy_(torch.from_numpy(arrays["critic_target"]))
+        if model.actor_anchor is not None:
+            model.actor_anchor.data.copy_(torch.from_numpy(arrays["actor_anchor"]))
         model.gen.set_state(torch.from_numpy(arrays["torch_rng"]))
         opts = {"actor_opt": model.actor_opt, "critic_opt": model.critic_opt}
         if model.alpha_opt is not None:

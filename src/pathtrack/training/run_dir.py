@@ -88,7 +88,7 @@ class RunDirectory:
         return self.root / "tb"
 
     def save_config(self, config: RunConfig) -> RunConfig:
-        """Write ``config.yaml``, with a copy of the path file it names; the config the run uses.
+        """Write ``config.yaml``, with a copy of the path file (and ``sac.actor_init`` file) it names; the config the run uses.
 
         A user's path file is copied into the run and named relative to it, so that the run can be
         evaluated from any directory, and keeps the path it trained on when the original changes.
@@ -104,6 +104,14 @@ class RunDirectory:
                 shutil.copyfile(source, tmp)
             env = config.env.model_copy(update={"path": path.model_copy(update={"file": copy})})
             config = config.model_copy(update={"env": env})
+        if config.sac.actor_init is not None:  # the same for the actor a run starts from
+            source = Path(config.sac.actor_init)
+            if not source.is_file():
+                raise ConfigError(f"sac.actor_init = {str(source)!r}: no such actor file")
+            copy = Path("actor_init" + "".join(source.suffixes[-1:]))
+            with atomic_path(self.root / copy) as tmp:
+                shutil.copyfile(source, tmp)
+            config = config.model_copy(update={"sac": config.sac.model_copy(update={"actor_init": str(copy)})})
         write_text(self.config_file, dump_config(config))
         return self.load_config()
 
@@ -116,6 +124,9 @@ class RunDirectory:
         if path.kind == "file" and not Path(path.file).is_absolute():
             env = config.env.model_copy(update={"path": path.model_copy(update={"file": self.root / path.file})})
             config = config.model_copy(update={"env": env})
+        init = config.sac.actor_init
+        if init is not None and not Path(init).is_absolute():
+            config = config.model_copy(update={"sac": config.sac.model_copy(update={"actor_init": str(self.root / init)})})
         return config
 
     def env_record(self, env_config) -> dict:
