@@ -1,11 +1,11 @@
 """What a bounded residual could do at best: hand-written residuals under the model-mismatch conditions.
 
     python benchmarks/residual_headroom.py [--config ur5_velocity_residual_mixture] [--scales 0.5 1.0]
-        [--rewards negative_distance log_distance] [--json out.json]
+        [--rewards negative_distance log_distance] [--unload-step 0.03] [--json out.json]
 
 A learned residual sends ``clip(a_ik + scale * r, -1, 1)`` with ``r`` in [-1, 1]. Before asking why
-training does not find a correction, check that one exists within that bound. Three hand-written
-residuals (and a fourth that combines them), each run on the config's environment (randomisation off) under every condition of
+training does not find a correction, check that one exists within that bound. Hand-written
+residuals (one combining two others), each run on the config's environment (randomisation off) under every condition of
 ``pathtrack robustness`` on the paper's path, one deterministic episode each:
 
 * ``zero``: r = 0, the Jacobian IK itself (a check: equals the IK column of ``pathtrack robustness``);
@@ -20,6 +20,12 @@ residuals (and a fourth that combines them), each run on the config's environmen
   last one (a prompt arm), as an exponential vote over the steps: the information
   ``env.residual_observe_reference_history`` puts in the observation.
 
+* ``unload elbow``: the measured-point IK plus a step of ``--unload-step`` rad per control step
+  in the Jacobian's null space, down the gradient of the elbow's squared gravity torque (MuJoCo's
+  ``qfrc_bias`` at zero velocity on the simulated arm's model, by finite differences): a posture
+  that holds the same end point with less load on the elbow, the joint the weak-joint condition
+  weakens (session 11 found the trained residuals that survive it doing this).
+
 Neither is a tracker to ship: each knows which fault it is meant for. They bound what the residual
 structure (its scale, its observation) allows, condition by condition. The second table is each
 one's episode return (residual penalty included) under each reward: a correction the return does
@@ -31,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 
+import mujoco
 import numpy as np
 
 from pathtrack.baselines import JacobianIKTracker
@@ -39,6 +46,7 @@ from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.deploy.contract import observation_layout, observation_terms_and_sizes
 from pathtrack.evaluation import run_episode
+from pathtrack.robots.kinematics import damped_least_squares
 
 
 class ZeroResidual:
@@ -97,6 +105,37 @@ class DetectingResidual(ZeroResidual):
         return np.clip(residual, -1.0, 1.0).astype(np.float32)
 
 
+class UnloadingResidual(ZeroResidual):
+    name = "unload elbow"
+    ELBOW = 2
+
+    def __init__(self, step: float = 0.03, fd_eps: float = 1e-4) -> None:
+        self.step, self.fd_eps = step, fd_eps
+
+    def reset(self, env) -> None:
+        self.scratch = mujoco.MjData(env.unwrapped.model)
+
+    def _elbow_gravity_squared(self, base, q: np.ndarray) -> float:
+        d = self.scratch
+        d.qpos[:] = base.data.qpos
+        d.qpos[base.kinematics.qpos_adr] = q
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(base.model, d)
+        return float(d.qfrc_bias[base.kinematics.dof_adr[self.ELBOW]] ** 2)
+
+    def act(self, obs, env):
+        base, ref = env.unwrapped, env.unwrapped.reference
+        q = base.joint_positions()
+        jacobian = base.kinematics.jacobian(q)
+        dq = damped_least_squares(jacobian, base.path.target_at(base.step_count + 1) - base.end_point(), 0.01)
+        load = self._elbow_gravity_squared(base, q)
+        grad = np.array([(self._elbow_gravity_squared(base, q + self.fd_eps * e) - load) / self.fd_eps for e in np.eye(len(q))])
+        null_step = -(np.eye(len(q)) - np.linalg.pinv(jacobian) @ jacobian) @ grad
+        dq = dq + self.step * null_step / max(float(np.linalg.norm(null_step)), 1e-9)
+        action = np.clip((dq / base.control_dt - ref.dq_ref) / ref.max_increment, -1.0, 1.0)
+        return np.clip((action - _term(obs, env, "ik_action")) / env.get_wrapper_attr("scale"), -1.0, 1.0).astype(np.float32)
+
+
 def _term(obs: np.ndarray, env, name: str) -> np.ndarray:
     """One named term of the residual's observation, located as the export contract locates it."""
     terms, sizes = observation_terms_and_sizes(env)
@@ -112,6 +151,7 @@ def main() -> None:
     parser.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0])
     parser.add_argument("--rewards", nargs="+", default=["negative_distance", "log_distance"],
                         help="env.reward values to score the returns under (the first also gives the error table)")
+    parser.add_argument("--unload-step", type=float, default=0.03, help="the unload elbow residual's null-space step (rad per control step)")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args()
 
@@ -124,7 +164,8 @@ def main() -> None:
             if config.env.action_mode != "residual" or config.env.residual_observe_history < 1 or not config.env.residual_observe_ik:
                 raise SystemExit(f"{args.config}: needs env.action_mode residual with residual_observe_ik and residual_observe_history >= 1")
             for name, condition in CONDITIONS.items():
-                for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual(), DetectingResidual()):
+                for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual(), DetectingResidual(),
+                                UnloadingResidual(args.unload_step)):
                     env = make_env(config.env, perturbation=condition.perturbation)
                     episode = run_episode(env, tracker, seed=0)
                     m = episode.metrics()
@@ -133,7 +174,7 @@ def main() -> None:
                                  "final_distance_mm": 1000 * m["final_distance"],
                                  "return": float(episode.rewards.sum())})
 
-    trackers = ("zero", "measured point", "cancel in-flight", "detect + both")
+    trackers = ("zero", "measured point", "cancel in-flight", "detect + both", "unload elbow")
     print(f"{args.config}, the paper's path; average error / final distance in mm\n")
     print("| scale | condition | " + " | ".join(trackers) + " |")
     print("|---:|---|" + "---:|" * len(trackers))
