@@ -1,7 +1,7 @@
 """What a bounded residual could do at best: hand-written residuals under the model-mismatch conditions.
 
     python benchmarks/residual_headroom.py [--config ur5_velocity_residual_mixture] [--scales 0.5 1.0]
-        [--rewards negative_distance log_distance] [--unload-step 0.03] [--json out.json]
+        [--rewards negative_distance log_distance] [--unload-step 0.03] [--unload-margin 12] [--json out.json]
 
 A learned residual sends ``clip(a_ik + scale * r, -1, 1)`` with ``r`` in [-1, 1]. Before asking why
 training does not find a correction, check that one exists within that bound. Hand-written
@@ -21,10 +21,14 @@ residuals (one combining two others), each run on the config's environment (rand
   ``env.residual_observe_reference_history`` puts in the observation.
 
 * ``unload elbow``: the measured-point IK plus a step of ``--unload-step`` rad per control step
-  in the Jacobian's null space, down the gradient of the elbow's squared gravity torque (MuJoCo's
-  ``qfrc_bias`` at zero velocity on the simulated arm's model, by finite differences): a posture
-  that holds the same end point with less load on the elbow, the joint the weak-joint condition
-  weakens (session 11 found the trained residuals that survive it doing this).
+  in the Jacobian's null space, down the gradient of ``max(0, g² − m²)``, ``g`` the elbow's gravity
+  torque (MuJoCo's ``qfrc_bias`` at zero velocity on the simulated arm's model, by finite
+  differences) and ``m`` = ``--unload-margin`` N m: a posture that holds the same end point with
+  the elbow's load kept under ``m``. The elbow is the joint the weak-joint condition weakens, and
+  before its command reaches the weak motor's limit nothing in any observation tells a weak motor
+  from a rated one, so the unloading has to happen on every arm (session 11 found the trained
+  residuals that survive the weak joint doing this). ``m`` = 0 unloads as far as the posture allows.
+* ``detect + both + unload``: ``detect + both`` with the unloading step added.
 
 Neither is a tracker to ship: each knows which fault it is meant for. They bound what the residual
 structure (its scale, its observation) allows, condition by condition. The second table is each
@@ -109,31 +113,45 @@ class UnloadingResidual(ZeroResidual):
     name = "unload elbow"
     ELBOW = 2
 
-    def __init__(self, step: float = 0.03, fd_eps: float = 1e-4) -> None:
-        self.step, self.fd_eps = step, fd_eps
+    def __init__(self, step: float = 0.03, margin_nm: float = 12.0, fd_eps: float = 1e-4) -> None:
+        self.step, self.margin_squared, self.fd_eps = step, margin_nm**2, fd_eps
 
     def reset(self, env) -> None:
         self.scratch = mujoco.MjData(env.unwrapped.model)
 
-    def _elbow_gravity_squared(self, base, q: np.ndarray) -> float:
+    def _excess_load(self, base, q: np.ndarray) -> float:
         d = self.scratch
         d.qpos[:] = base.data.qpos
         d.qpos[base.kinematics.qpos_adr] = q
         d.qvel[:] = 0.0
         mujoco.mj_forward(base.model, d)
-        return float(d.qfrc_bias[base.kinematics.dof_adr[self.ELBOW]] ** 2)
+        return max(0.0, float(d.qfrc_bias[base.kinematics.dof_adr[self.ELBOW]] ** 2) - self.margin_squared)
 
     def act(self, obs, env):
         base, ref = env.unwrapped, env.unwrapped.reference
         q = base.joint_positions()
         jacobian = base.kinematics.jacobian(q)
         dq = damped_least_squares(jacobian, base.path.target_at(base.step_count + 1) - base.end_point(), 0.01)
-        load = self._elbow_gravity_squared(base, q)
-        grad = np.array([(self._elbow_gravity_squared(base, q + self.fd_eps * e) - load) / self.fd_eps for e in np.eye(len(q))])
+        load = self._excess_load(base, q)
+        grad = np.array([(self._excess_load(base, q + self.fd_eps * e) - load) / self.fd_eps for e in np.eye(len(q))])
         null_step = -(np.eye(len(q)) - np.linalg.pinv(jacobian) @ jacobian) @ grad
-        dq = dq + self.step * null_step / max(float(np.linalg.norm(null_step)), 1e-9)
+        norm = float(np.linalg.norm(null_step))
+        if norm > 0.0:  # under the margin the gradient is zero: the IK's own posture
+            dq = dq + self.step * null_step / norm
         action = np.clip((dq / base.control_dt - ref.dq_ref) / ref.max_increment, -1.0, 1.0)
         return np.clip((action - _term(obs, env, "ik_action")) / env.get_wrapper_attr("scale"), -1.0, 1.0).astype(np.float32)
+
+
+class DetectingUnloadingResidual(DetectingResidual):
+    name = "detect + both + unload"
+
+    def __init__(self, step: float = 0.03, margin_nm: float = 12.0) -> None:
+        super().__init__()
+        self.measured = UnloadingResidual(step, margin_nm)  # the measured-point IK with the unloading step
+
+    def reset(self, env) -> None:
+        super().reset(env)
+        self.measured.reset(env)
 
 
 def _term(obs: np.ndarray, env, name: str) -> np.ndarray:
@@ -152,6 +170,7 @@ def main() -> None:
     parser.add_argument("--rewards", nargs="+", default=["negative_distance", "log_distance"],
                         help="env.reward values to score the returns under (the first also gives the error table)")
     parser.add_argument("--unload-step", type=float, default=0.03, help="the unload elbow residual's null-space step (rad per control step)")
+    parser.add_argument("--unload-margin", type=float, default=12.0, help="the elbow gravity torque (N m) it unloads down to")
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args()
 
@@ -165,7 +184,8 @@ def main() -> None:
                 raise SystemExit(f"{args.config}: needs env.action_mode residual with residual_observe_ik and residual_observe_history >= 1")
             for name, condition in CONDITIONS.items():
                 for tracker in (ZeroResidual(), MeasuredPointResidual(), CancelInFlightResidual(), DetectingResidual(),
-                                UnloadingResidual(args.unload_step)):
+                                UnloadingResidual(args.unload_step, args.unload_margin),
+                                DetectingUnloadingResidual(args.unload_step, args.unload_margin)):
                     env = make_env(config.env, perturbation=condition.perturbation)
                     episode = run_episode(env, tracker, seed=0)
                     m = episode.metrics()
@@ -174,7 +194,7 @@ def main() -> None:
                                  "final_distance_mm": 1000 * m["final_distance"],
                                  "return": float(episode.rewards.sum())})
 
-    trackers = ("zero", "measured point", "cancel in-flight", "detect + both", "unload elbow")
+    trackers = ("zero", "measured point", "cancel in-flight", "detect + both", "unload elbow", "detect + both + unload")
     print(f"{args.config}, the paper's path; average error / final distance in mm\n")
     print("| scale | condition | " + " | ".join(trackers) + " |")
     print("|---:|---|" + "---:|" * len(trackers))

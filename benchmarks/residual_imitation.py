@@ -1,8 +1,8 @@
 """Can the residual's observation and the actor's network represent the calibration correction at all?
 
-    python benchmarks/residual_imitation.py [--teacher measured|detect]
+    python benchmarks/residual_imitation.py [--teacher measured|detect|detect-unload]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]]
+        [--seed 0] [--dagger 0] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
@@ -17,6 +17,9 @@ network can hold it: a trained residual that does not find it is limited by its 
 ``--teacher detect`` clones the "detect + both" residual instead, on draws of one step of delay (or
 none) as well as the calibration, with ``residual_observe_reference_history: 2`` in the observation
 (the teacher's vote has memory; the clone must tell a delayed arm from the reference history alone).
+
+``--teacher detect-unload`` clones "detect + both + unload" (the elbow kept under 12 N m of gravity
+load by a null-space step), on the same draws and the mixture's weak motors, and evaluates every condition.
 
 ``--save`` writes the clone as a NumPy actor (its log-std head a constant ``--log-std``), which
 ``sac.actor_init`` starts a SAC training from (docs/robustness.md, "Session 11").
@@ -36,7 +39,12 @@ from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
 from pathtrack.training.numpy_policy import NumpyActor
-from residual_headroom import DetectingResidual, MeasuredPointResidual, ZeroResidual  # the sibling script (benchmarks/ is on sys.path)
+from residual_headroom import (  # the sibling script (benchmarks/ is on sys.path)
+    DetectingResidual,
+    DetectingUnloadingResidual,
+    MeasuredPointResidual,
+    ZeroResidual,
+)
 
 #: The residual mixture with every draw switched off but the calibration (and the delay, set per teacher).
 OTHER_DRAWS_OFF = [
@@ -63,10 +71,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--terms", default="joint_pos,joint_vel,joint_vel_ref,target_delta,model_error",
                         help="env.observation_terms, comma-separated")
-    parser.add_argument("--teacher", choices=("measured", "detect"), default="measured")
+    parser.add_argument("--teacher", choices=("measured", "detect", "detect-unload"), default="measured")
     parser.add_argument("--episodes", type=int, default=120)
     parser.add_argument("--iterations", type=int, default=4000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--dagger", type=int, default=0, help="DAgger rounds after the first fit: the clone acts, the teacher labels")
     parser.add_argument("--json", help="write the numbers here")
     parser.add_argument("--save", help="write the clone here as a NumPy actor (.npz) for sac.actor_init")
     parser.add_argument("--hidden", help="hidden layer widths, comma-separated (default: the config's sac.hidden_sizes)")
@@ -80,6 +89,10 @@ def main() -> None:
         terms.append("env.residual_observe_reference_history=2")
         draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,1]"]
         teacher, conditions = DetectingResidual(), ("nominal", "delay_1_step", "calibration_1cm_1deg", "weak_joint")
+    elif args.teacher == "detect-unload":  # the mixture's weak motors drawn as well: the states after a saturation are seen
+        terms.append("env.residual_observe_reference_history=2")
+        draws = [d for d in OTHER_DRAWS_OFF if "weak_joint" not in d] + ["env.randomization.delay_steps=[0,1]"]
+        teacher, conditions = DetectingUnloadingResidual(), tuple(CONDITIONS)
     else:
         draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,0]"]
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
@@ -88,33 +101,49 @@ def main() -> None:
     config = load_run_config("ur5_velocity_residual_mixture", [*draws, *terms])
     env = make_env(config.env)
     observations, targets = [], []
-    for episode in range(args.episodes):
-        obs, _ = env.reset(seed=1000 + args.seed * args.episodes + episode)
-        teacher.reset(env)
-        done = False
-        while not done:
-            target = teacher.act(obs, env)
-            observations.append(obs.copy())
-            targets.append(target)
-            sent = target
-            if rng.random() < 0.5:
-                sent = np.clip(target + 0.3 * rng.standard_normal(target.shape), -1.0, 1.0).astype(np.float32)
-            obs, _, terminated, truncated, _ = env.step(sent)
-            done = terminated or truncated
-    x, y = torch.tensor(np.array(observations)), torch.tensor(np.array(targets))
 
+    def collect(round_index: int, student) -> None:
+        """One round of episodes, labelled by the teacher; the teacher acts in round 0 (with noise in half
+        the steps), the current clone in the DAgger rounds after it (DAgger, Ross et al. 2011)."""
+        for episode in range(args.episodes):
+            obs, _ = env.reset(seed=1000 + (args.seed + round_index * 7919) * args.episodes + episode)
+            teacher.reset(env)
+            done = False
+            while not done:
+                target = teacher.act(obs, env)  # called every step: its memory follows the episode
+                observations.append(obs.copy())
+                targets.append(target)
+                if student is None:
+                    sent = target
+                    if rng.random() < 0.5:
+                        sent = np.clip(target + 0.3 * rng.standard_normal(target.shape), -1.0, 1.0).astype(np.float32)
+                else:
+                    sent = student.act(obs, env)
+                obs, _, terminated, truncated, _ = env.step(sent)
+                done = terminated or truncated
+
+    collect(0, None)
+    x, y = torch.tensor(np.array(observations)), torch.tensor(np.array(targets))
     sizes = [x.shape[1], *([int(h) for h in args.hidden.split(",")] if args.hidden else config.sac.hidden_sizes)]
     layers = [m for i, o in zip(sizes[:-1], sizes[1:]) for m in (torch.nn.Linear(i, o), torch.nn.ReLU())]
     net = torch.nn.Sequential(*layers, torch.nn.Linear(sizes[-1], y.shape[1]), torch.nn.Tanh())
     optimiser = torch.optim.Adam(net.parameters(), lr=1e-3)
-    for _ in range(args.iterations):
-        batch = torch.randint(0, len(x), (256,))
-        loss = ((net(x[batch]) - y[batch]) ** 2).mean()
-        optimiser.zero_grad()
-        loss.backward()
-        optimiser.step()
+
+    def fit() -> None:
+        for _ in range(args.iterations):
+            batch = torch.randint(0, len(x), (256,))
+            loss = ((net(x[batch]) - y[batch]) ** 2).mean()
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+
+    fit()
+    for round_index in range(1, args.dagger + 1):
+        collect(round_index, ClonedResidual(net))
+        x, y = torch.tensor(np.array(observations)), torch.tensor(np.array(targets))
+        fit()
     with torch.no_grad():
-        fit = float(((net(x) - y) ** 2).mean())
+        fit_mse = float(((net(x) - y) ** 2).mean())
 
     evaluation = load_run_config("ur5_velocity_residual_mixture", [*terms, "env.randomization.enabled=false",
                                                                    "train.eval_dynamics=nominal"]).env
@@ -123,8 +152,9 @@ def main() -> None:
         for tracker in (ZeroResidual(), teacher, ClonedResidual(net)):
             m = run_episode(make_env(evaluation, perturbation=CONDITIONS[name].perturbation), tracker, seed=0).metrics()
             rows.setdefault(name, {})[tracker.name] = (1000 * m["mean_tracking_error"], 1000 * m["final_distance"])
-    print(f"teacher {teacher.name!r}; terms [{args.terms}]; {len(x)} samples from {args.episodes} episodes; mean |teacher action| "
-          f"{float(y.abs().mean()):.3f}; fit MSE {fit:.4f}; {time.perf_counter() - started:.0f} s\n")
+    print(f"teacher {teacher.name!r}; terms [{args.terms}]; {len(x)} samples from {args.episodes * (1 + args.dagger)} episodes "
+          f"({args.dagger} DAgger rounds); network {sizes[1:]}; mean |teacher action| "
+          f"{float(y.abs().mean()):.3f}; fit MSE {fit_mse:.4f}; {time.perf_counter() - started:.0f} s\n")
     print(f"| condition | zero (= IK) | teacher ({teacher.name}) | clone |\n|---|---:|---:|---:|")
     for name, cells in rows.items():
         print(f"| {name} | " + " | ".join(f"{e:.1f} / {f:.1f}" for e, f in cells.values()) + " |")
@@ -139,7 +169,8 @@ def main() -> None:
         print(f"clone saved to {args.save}")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit, "seed": args.seed,
+            json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit_mse, "seed": args.seed,
+                       "hidden": sizes[1:], "iterations": args.iterations, "episodes": args.episodes, "dagger": args.dagger,
                        "mm_average_final": rows}, fh, indent=1)
 
 
