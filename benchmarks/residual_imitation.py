@@ -2,7 +2,7 @@
 
     python benchmarks/residual_imitation.py [--teacher measured|detect|detect-unload]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--dagger 0] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]]
+        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
@@ -38,6 +38,7 @@ from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
+from pathtrack.paths.distributions.samplers import PathSamplingError
 from pathtrack.training.numpy_policy import NumpyActor
 from residual_headroom import (  # the sibling script (benchmarks/ is on sys.path)
     DetectingResidual,
@@ -75,6 +76,9 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=120)
     parser.add_argument("--iterations", type=int, default=4000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="more config overrides for the episodes the clone learns from (not for its evaluation), "
+                        "e.g. env.path.kind=sampler env.path.sampler=any_path_v1")
     parser.add_argument("--dagger", type=int, default=0, help="DAgger rounds after the first fit: the clone acts, the teacher labels")
     parser.add_argument("--json", help="write the numbers here")
     parser.add_argument("--save", help="write the clone here as a NumPy actor (.npz) for sac.actor_init")
@@ -98,15 +102,19 @@ def main() -> None:
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
     started = time.perf_counter()
 
-    config = load_run_config("ur5_velocity_residual_mixture", [*draws, *terms])
+    config = load_run_config("ur5_velocity_residual_mixture", [*draws, *terms, *args.set])
     env = make_env(config.env)
-    observations, targets = [], []
+    observations, targets, skipped = [], [], []
 
     def collect(round_index: int, student) -> None:
         """One round of episodes, labelled by the teacher; the teacher acts in round 0 (with noise in half
         the steps), the current clone in the DAgger rounds after it (DAgger, Ross et al. 2011)."""
         for episode in range(args.episodes):
-            obs, _ = env.reset(seed=1000 + (args.seed + round_index * 7919) * args.episodes + episode)
+            try:
+                obs, _ = env.reset(seed=1000 + (args.seed + round_index * 7919) * args.episodes + episode)
+            except PathSamplingError:  # a sampled start the path distribution finds no followable path from
+                skipped.append(episode)
+                continue
             teacher.reset(env)
             done = False
             while not done:
@@ -153,7 +161,7 @@ def main() -> None:
             m = run_episode(make_env(evaluation, perturbation=CONDITIONS[name].perturbation), tracker, seed=0).metrics()
             rows.setdefault(name, {})[tracker.name] = (1000 * m["mean_tracking_error"], 1000 * m["final_distance"])
     print(f"teacher {teacher.name!r}; terms [{args.terms}]; {len(x)} samples from {args.episodes * (1 + args.dagger)} episodes "
-          f"({args.dagger} DAgger rounds); network {sizes[1:]}; mean |teacher action| "
+          f"({args.dagger} DAgger rounds; {len(skipped)} skipped: no followable path sampled); network {sizes[1:]}; mean |teacher action| "
           f"{float(y.abs().mean()):.3f}; fit MSE {fit_mse:.4f}; {time.perf_counter() - started:.0f} s\n")
     print(f"| condition | zero (= IK) | teacher ({teacher.name}) | clone |\n|---|---:|---:|---:|")
     for name, cells in rows.items():
