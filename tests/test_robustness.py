@@ -126,3 +126,20 @@ def test_robustness_refuses_mixed_arms(tiny_residual_run, tmp_path):
     train(config, tmp_path / "iiwa", show_progress=False)
     with pytest.raises(ConfigError, match="share robot and control mode"):
         robustness([tiny_residual_run, tmp_path / "iiwa"], conditions=["nominal"])
+
+
+def test_suite_paths_run_the_held_out_suite_from_home_as_the_benchmark_does():
+    from pathtrack.envs.sampled_path import benchmark_env
+    from pathtrack.evaluation.benchmark import track_paths
+    from pathtrack.paths.heldout import load_suite
+
+    result = robustness([], paths=["suite:v1:3"], conditions=["nominal"])
+    cell = result["cells"]["nominal"]["jacobian_ik"]
+    assert cell["episodes"] == 3
+    expected = track_paths(benchmark_env(EnvConfig()), {"ik": JacobianIKTracker()}, load_suite("ur5").paths[:3])["ik"]
+    assert cell["mean_tracking_error"] == [row["mean_tracking_error"] for row in expected]
+    assert max(cell["mean_tracking_error"]) < 0.005  # the suite's paths were checked trackable by IK
+    for spec, message in (("suite:v9", "VERSION one of v1"), ("suite:v1:0", "positive number"),
+                          ("suite:v1:999", "has 36 paths")):
+        with pytest.raises(ConfigError, match=message):
+            robustness([], paths=[spec], conditions=["nominal"])

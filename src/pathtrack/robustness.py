@@ -19,9 +19,19 @@ import numpy as np
 from pathtrack.config import ConfigError, EnvConfig, PathConfig, validate
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.envs import make_env
+from pathtrack.envs.sampled_path import benchmark_config
 from pathtrack.evaluation import run_episode
+from pathtrack.paths.heldout import SUITES, load_suite
+from pathtrack.paths.sources import FixedPath
 
 FAILURE_M = 0.02
+
+
+def _load_suite(robot: str, version: str):
+    try:
+        return load_suite(robot, version)
+    except FileNotFoundError as err:
+        raise ConfigError(str(err)) from None
 
 
 @dataclass
@@ -99,6 +109,33 @@ def ik_entries(env_config: EnvConfig) -> list[TrackerEntry]:
     ]
 
 
+@dataclass(frozen=True)
+class SuitePath:
+    """Path ``index`` of the shipped held-out suite ``version`` (run from the home pose, as ``pathtrack benchmark`` runs it)."""
+
+    version: str
+    index: int
+
+
+def suite_spec(spec: str) -> tuple[str, int | None] | None:
+    """``suite:VERSION`` (every path of the held-out suite) or ``suite:VERSION:N`` (its first N) as
+    ``(VERSION, N or None)``; None for any other spec."""
+    if not spec.startswith("suite:"):
+        return None
+    parts = spec.split(":")
+    if len(parts) not in (2, 3) or parts[1] not in SUITES:
+        raise ConfigError(f"path {spec!r}: expected suite:VERSION or suite:VERSION:N with VERSION one of {', '.join(SUITES)}")
+    count = None
+    if len(parts) == 3:
+        try:
+            count = int(parts[2])
+        except ValueError:
+            count = 0
+        if count < 1:
+            raise ConfigError(f"path {spec!r}: N must be a positive number of paths, e.g. suite:{parts[1]}:10")
+    return parts[1], count
+
+
 def path_config(spec: str) -> PathConfig | None:
     """``default`` (the run's own path: the paper's), ``seed:K`` (the robot's default path planned with seed K:
     another RRT path around the obstacle for the UR5) or a path file."""
@@ -130,12 +167,24 @@ def robustness(
     if unknown:
         raise ConfigError(f"unknown condition(s) {unknown}; allowed: {', '.join(CONDITIONS)}")
     path_specs = paths or ["default"]
-    path_cfgs = [path_config(p) for p in path_specs]
     learned = [learned_entry(s, which) for s in sources]
     kinds = {(e.env_config.robot, e.env_config.control_mode) for e in learned}
     if len(kinds) > 1:
         raise ConfigError(f"the trackers compared must share robot and control mode, got {sorted((r, m.value) for r, m in kinds)}")
     reference = learned[0].env_config if learned else EnvConfig()
+    cases: list[PathConfig | SuitePath | None] = []
+    suites = {}
+    for spec in path_specs:
+        in_suite = suite_spec(spec)
+        if in_suite is None:
+            cases.append(path_config(spec))
+            continue
+        version, count = in_suite
+        suites[version] = suites.get(version) or _load_suite(reference.robot, version)
+        available = len(suites[version].paths)
+        if count is not None and count > available:
+            raise ConfigError(f"path {spec!r}: held-out suite {version} has {available} paths for {reference.robot}")
+        cases.extend(SuitePath(version, i) for i in range(count or available))
     entries = (ik_entries(reference) if include_ik else []) + learned
     cells: dict[str, dict[str, dict]] = {}
     for name in names:
@@ -143,9 +192,13 @@ def robustness(
         cells[name] = {}
         for entry in entries:
             errors, finals, failures = [], [], 0
-            for path_cfg in path_cfgs:
-                cfg = entry.env_config if path_cfg is None else entry.env_config.model_copy(update={"path": path_cfg})
-                env = make_env(cfg, perturbation=condition.perturbation)
+            for case in cases:
+                if isinstance(case, SuitePath):  # from the home pose, with the path's obstacles in the scene's slots
+                    source = FixedPath(suites[case.version].paths[case.index])
+                    env = make_env(benchmark_config(entry.env_config), perturbation=condition.perturbation, path_source=source)
+                else:
+                    cfg = entry.env_config if case is None else entry.env_config.model_copy(update={"path": case})
+                    env = make_env(cfg, perturbation=condition.perturbation)
                 metrics = run_episode(env, entry.make_tracker(env), seed=0).metrics()
                 errors.append(metrics["mean_tracking_error"])
                 finals.append(metrics["final_distance"])
@@ -154,7 +207,7 @@ def robustness(
                 "median_mean_tracking_error": float(np.median(errors)),
                 "median_final_distance": float(np.median(finals)),
                 "failures": failures,
-                "episodes": len(path_cfgs),
+                "episodes": len(cases),
                 "mean_tracking_error": errors,
             }
     return {

@@ -51,19 +51,22 @@ class SampledPathEnv(PathTrackingEnv):
 BENCHMARK_OBSTACLE_SLOTS = 4
 
 
-def benchmark_env(env_config: EnvConfig, render_mode: str | None = None) -> SampledPathEnv:
-    """An environment for running given paths (``reset(options={"path": ...})``): ``env_config``, started at home.
-
-    The reset noise is switched off (the held-out suite's paths and users' paths say where they
-    start); the scene gets at least :data:`BENCHMARK_OBSTACLE_SLOTS` obstacle slots.
-    """
+def benchmark_config(env_config: EnvConfig) -> EnvConfig:
+    """``env_config`` for running given paths from home: no reset noise (the held-out suite's paths and
+    users' paths say where they start), at least :data:`BENCHMARK_OBSTACLE_SLOTS` obstacle slots."""
     from pathtrack.config import validate
 
     data = env_config.model_dump()
     data["reset_noise"] = 0.0
     if data["robot"] != "two_link":
         data["path"]["obstacle_slots"] = max(data["path"].get("obstacle_slots") or 0, BENCHMARK_OBSTACLE_SLOTS)
-    cfg = validate(EnvConfig, data, "benchmark environment")
+    return validate(EnvConfig, data, "benchmark environment")
+
+
+def benchmark_env(env_config: EnvConfig, render_mode: str | None = None) -> SampledPathEnv:
+    """An environment for running given paths (``reset(options={"path": ...})``): ``env_config``, started at
+    home (:func:`benchmark_config`)."""
+    cfg = benchmark_config(env_config)
     if cfg.path.kind == "sampler":
         return SampledPathEnv(cfg, render_mode=render_mode)
     placeholder = FixedPath(DesiredPath.one_point_per_step(np.zeros((2, 2 if cfg.robot == "two_link" else 3)), name="unset"))
