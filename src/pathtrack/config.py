@@ -660,6 +660,10 @@ class SACConfig(_OffPolicyConfig):
     def _entropy_weight(self) -> SACConfig:
         if isinstance(self.ent_coef, float) and self.ent_coef < 0:
             raise ValueError("ent_coef must be >= 0 or 'auto'")
+        return self
+
+    @model_validator(mode="after")
+    def _initial_actor(self) -> SACConfig:
         if self.actor_init_log_std is not None and self.actor_init is None:
             raise ValueError("actor_init_log_std replaces the log-std head of an actor_init file; set actor_init too")
         if self.actor_anchor_weight and self.actor_init is None:
