@@ -136,6 +136,7 @@ def test_suite_paths_run_the_held_out_suite_from_home_as_the_benchmark_does():
     result = robustness([], paths=["suite:v1:3"], conditions=["nominal"])
     cell = result["cells"]["nominal"]["jacobian_ik"]
     assert cell["episodes"] == 3
+    assert robustness_table(result).startswith("ur5, velocity control, 3 path(s) (suite:v1:3)")  # paths, not specs
     expected = track_paths(benchmark_env(EnvConfig()), {"ik": JacobianIKTracker()}, load_suite("ur5").paths[:3])["ik"]
     assert cell["mean_tracking_error"] == [row["mean_tracking_error"] for row in expected]
     assert max(cell["mean_tracking_error"]) < 0.005  # the suite's paths were checked trackable by IK

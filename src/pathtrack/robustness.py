@@ -214,6 +214,7 @@ def robustness(
         "robot": reference.robot,
         "control_mode": reference.control_mode.value,
         "paths": path_specs,
+        "episodes": len(cases),
         "conditions": {n: CONDITIONS[n].description for n in names},
         "trackers": [e.label for e in entries],
         "failure_threshold_m": FAILURE_M,
@@ -226,7 +227,7 @@ def robustness_table(result: dict) -> str:
     trackers = result["trackers"]
     head = "| condition | " + " | ".join(trackers) + " |"
     lines = [
-        f"{result['robot']}, {result['control_mode']} control, {len(result['paths'])} path(s) ({', '.join(result['paths'])}); "
+        f"{result['robot']}, {result['control_mode']} control, {result['episodes']} path(s) ({', '.join(result['paths'])}); "
         f"median average error / median final distance in mm, (failures: average error > {result['failure_threshold_m'] * 100:g} cm)",
         "",
         head,

@@ -60,9 +60,10 @@ def check_backend(config: RunConfig) -> None:
             f"train.backend 'fast' implements SAC only, this run uses {config.algorithm.upper()}; "
             "set train.backend to 'sb3' (allowed: 'sb3', 'fast')"
         )
-    if config.algorithm == "sac" and config.train.backend != "fast" and config.sac.fast_only_options():
+    fast_only = config.sac.fast_only_options() if config.algorithm == "sac" else []
+    if fast_only and config.train.backend != "fast":
         raise ConfigError(
-            f"{', '.join(config.sac.fast_only_options())}: implemented by train.backend 'fast' only, this run uses "
+            f"{', '.join(fast_only)}: implemented by train.backend 'fast' only, this run uses "
             f"'{config.train.backend}' (set train.backend: fast)"
         )
     if config.algorithm == "sac" and config.sac.privileged_critic:
