@@ -2,7 +2,7 @@
 
     python benchmarks/residual_imitation.py [--teacher measured|detect|detect-unload]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]]
+        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
@@ -22,7 +22,12 @@ none) as well as the calibration, with ``residual_observe_reference_history: 2``
 load by a null-space step), on the same draws and the mixture's weak motors, and evaluates every condition.
 
 ``--save`` writes the clone as a NumPy actor (its log-std head a constant ``--log-std``), which
-``sac.actor_init`` starts a SAC training from (docs/robustness.md, "Session 11").
+``sac.actor_init`` starts a SAC training from (docs/robustness.md, "Session 11"), and its observation /
+action contract beside it, so that ``pathtrack robustness CLONE.npz --paths suite:v1`` judges it directly.
+
+``--deadband d`` trains and evaluates with ``env.residual_deadband: d`` (the residual's output is sent
+as exactly zero within +-d): the teacher's actions are labelled through the dead band's inverse, so
+what the env sends for a label is the teacher's action, and zero stays zero.
 """
 
 from __future__ import annotations
@@ -30,15 +35,19 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 
 from pathtrack.config import load_run_config
+from pathtrack.deploy.contract import build_contract, contract_markdown
+from pathtrack.deploy.export import contract_paths
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
 from pathtrack.paths.distributions.samplers import PathSamplingError
+from pathtrack.storage import write_json, write_text
 from pathtrack.training.numpy_policy import NumpyActor
 from residual_headroom import (  # the sibling script (benchmarks/ is on sys.path)
     DetectingResidual,
@@ -55,6 +64,25 @@ OTHER_DRAWS_OFF = [
     "env.randomization.weak_joint_probability=0", "env.randomization.observation_noise=0",
     "env.randomization.observation_bias=0",
 ]
+
+
+def through_deadband_inverse(action: np.ndarray, deadband: float) -> np.ndarray:
+    """The policy output that :func:`pathtrack.envs.residual.soft_threshold` sends as ``action``: zero stays zero."""
+    widened = np.sign(action) * (deadband + np.abs(action) * (1.0 - deadband))
+    return np.where(action == 0.0, 0.0, widened).astype(np.float32)
+
+
+class WidenedTeacher(ZeroResidual):
+    """A hand-written residual acting through the env's dead band (its actions widened by the inverse)."""
+
+    def __init__(self, teacher, deadband: float) -> None:
+        self.teacher, self.deadband, self.name = teacher, deadband, teacher.name
+
+    def reset(self, env) -> None:
+        self.teacher.reset(env)
+
+    def act(self, obs, env):
+        return through_deadband_inverse(self.teacher.act(obs, env), self.deadband)
 
 
 class ClonedResidual(ZeroResidual):
@@ -84,6 +112,8 @@ def main() -> None:
     parser.add_argument("--save", help="write the clone here as a NumPy actor (.npz) for sac.actor_init")
     parser.add_argument("--hidden", help="hidden layer widths, comma-separated (default: the config's sac.hidden_sizes)")
     parser.add_argument("--log-std", type=float, default=-2.0, help="the saved actor's constant log-std")
+    parser.add_argument("--deadband", type=float, default=0.0,
+                        help="env.residual_deadband for learning and evaluation; labels through its inverse")
     args = parser.parse_args()
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
@@ -100,6 +130,9 @@ def main() -> None:
     else:
         draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,0]"]
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
+    if args.deadband:
+        terms.append(f"env.residual_deadband={args.deadband}")
+        teacher = WidenedTeacher(teacher, args.deadband)
     started = time.perf_counter()
 
     config = load_run_config("ur5_velocity_residual_mixture", [*draws, *terms, *args.set])
@@ -153,8 +186,9 @@ def main() -> None:
     with torch.no_grad():
         fit_mse = float(((net(x) - y) ** 2).mean())
 
-    evaluation = load_run_config("ur5_velocity_residual_mixture", [*terms, "env.randomization.enabled=false",
-                                                                   "train.eval_dynamics=nominal"]).env
+    evaluation_run = load_run_config("ur5_velocity_residual_mixture", [*terms, "env.randomization.enabled=false",
+                                                                       "train.eval_dynamics=nominal"])
+    evaluation = evaluation_run.env
     rows = {}
     for name in conditions:
         for tracker in (ZeroResidual(), teacher, ClonedResidual(net)):
@@ -174,11 +208,17 @@ def main() -> None:
         weights[-1] = np.concatenate([weights[-1], np.zeros((sizes[-1], act_dim), np.float32)], 1)
         biases[-1] = np.concatenate([biases[-1], np.full(act_dim, args.log_std, np.float32)])
         NumpyActor(weights, biases, env.action_space.low, env.action_space.high).save(args.save)
-        print(f"clone saved to {args.save}")
+        contract = build_contract(evaluation_run, make_env(evaluation), {"run": f"benchmarks/residual_imitation.py (a clone of {teacher.name!r})", "teacher": teacher.name})
+        contract["policy_file"], contract["format_of_policy"] = Path(args.save).name, "numpy"
+        json_path, md_path = contract_paths(Path(args.save))
+        write_json(json_path, contract)
+        write_text(md_path, contract_markdown(contract, Path(args.save).name))
+        print(f"clone saved to {args.save} (contract beside it)")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit_mse, "seed": args.seed,
                        "hidden": sizes[1:], "iterations": args.iterations, "episodes": args.episodes, "dagger": args.dagger,
+                       "deadband": args.deadband, "set": args.set,
                        "mm_average_final": rows}, fh, indent=1)
 
 
