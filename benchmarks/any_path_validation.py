@@ -19,25 +19,11 @@ import json
 import numpy as np
 
 from pathtrack.config import ConfigError
-from pathtrack.envs import PathTrackingEnv
-from pathtrack.envs.sampled_path import benchmark_env
+from pathtrack.envs.sampled_path import VALIDATION_SEED, benchmark_env, validation_paths
 from pathtrack.evaluation import run_episode
 from pathtrack.paths import default_path
 from pathtrack.paths.distributions import make_path_distribution
 from pathtrack.pretrained import ActorTracker, load_tracker
-
-#: The seeds of the validation paths (train_any_path.py validates on the same ones).
-VALIDATION_SEED = 10_000_000
-
-
-def validation_paths(env_config, distribution: str, count: int) -> list:
-    draw_env = PathTrackingEnv(env_config.model_copy(update={"reset_noise": 0.0}), path_source=make_path_distribution(distribution))
-    paths = []
-    for i in range(count):
-        draw_env.reset(seed=VALIDATION_SEED + i)
-        paths.append(draw_env.path)
-    return paths
-
 
 def score(env, tracker, paths) -> dict:
     metrics = [run_episode(env, tracker, seed=0, options={"path": p}).metrics() for p in paths]

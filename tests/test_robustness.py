@@ -141,6 +141,23 @@ def test_suite_paths_run_the_held_out_suite_from_home_as_the_benchmark_does():
     assert cell["mean_tracking_error"] == [row["mean_tracking_error"] for row in expected]
     assert max(cell["mean_tracking_error"]) < 0.005  # the suite's paths were checked trackable by IK
     for spec, message in (("suite:v9", "VERSION one of v1"), ("suite:v1:0", "positive number"),
-                          ("suite:v1:999", "has 36 paths")):
+                          ("suite:v1:999", "has 36 paths"), ("validation:nowhere", "DISTRIBUTION one of any_path_v1"),
+                          ("validation:any_path_v1:x", "positive number")):
         with pytest.raises(ConfigError, match=message):
             robustness([], paths=[spec], conditions=["nominal"])
+
+
+def test_validation_paths_are_the_training_scripts_and_never_the_suites():
+    from pathtrack.envs.sampled_path import VALIDATION_SEED, validation_paths
+    from pathtrack.paths.heldout import load_suite
+
+    result = robustness([], paths=["validation:any_path_v1:2"], conditions=["nominal"])
+    cell = result["cells"]["nominal"]["jacobian_ik"]
+    assert cell["episodes"] == 2 and result["episodes"] == 2
+    drawn = validation_paths(EnvConfig(), "any_path_v1", 2)
+    again = validation_paths(EnvConfig(), "any_path_v1", 2)
+    assert all(np.array_equal(a.points, b.points) for a, b in zip(drawn, again))  # seeded: the same draws every time
+    suite = load_suite("ur5").paths
+    assert not any(p.points.shape == q.points.shape and np.allclose(p.points, q.points) for p in drawn for q in suite)
+    assert VALIDATION_SEED == 10_000_000  # train_any_path.py validates on the same seeds
+    assert max(cell["mean_tracking_error"]) < 0.02

@@ -436,7 +436,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("sources", nargs="*", metavar="RUN|POLICY", help="run directories or exported policies (.onnx/.npz)")
     p.add_argument("--paths", nargs="+", default=None, metavar="PATH",
                    help="default (the run's path, the paper's), seed:K, suite:VERSION[:N] (the held-out suite, or its "
-                   "first N paths, from the home pose), or path files; medians are over these")
+                   "first N paths, from the home pose), validation:DISTRIBUTION[:N] (N validation draws of a training "
+                   "distribution, default 12, from home: for choices that must not see the suite), or path files; "
+                   "medians are over these")
     p.add_argument("--conditions", nargs="+", default=None, metavar="NAME", help="a subset of the conditions (default: all)")
     p.add_argument("--no-ik", action="store_true", help="leave out the Jacobian IK columns")
     p.add_argument("--policy", choices=["best", "final"], default="best",

@@ -19,9 +19,10 @@ import numpy as np
 from pathtrack.config import ConfigError, EnvConfig, PathConfig, validate
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.envs import make_env
-from pathtrack.envs.sampled_path import benchmark_config
+from pathtrack.envs.sampled_path import benchmark_config, validation_paths
 from pathtrack.evaluation import run_episode
 from pathtrack.paths.heldout import SUITES, load_suite
+from pathtrack.paths.path import DesiredPath
 from pathtrack.paths.sources import FixedPath
 
 FAILURE_M = 0.02
@@ -110,11 +111,38 @@ def ik_entries(env_config: EnvConfig) -> list[TrackerEntry]:
 
 
 @dataclass(frozen=True)
-class SuitePath:
-    """Path ``index`` of the shipped held-out suite ``version`` (run from the home pose, as ``pathtrack benchmark`` runs it)."""
+class HomePath:
+    """A given path run from the home pose, as ``pathtrack benchmark`` runs the held-out suite's."""
 
-    version: str
-    index: int
+    path: DesiredPath
+
+
+#: Validation paths per ``validation:DISTRIBUTION`` spec when N is not given (as ``any_path_validation.py``).
+VALIDATION_COUNT = 12
+
+
+def _count(spec: str, text: str, example: str) -> int:
+    try:
+        count = int(text)
+    except ValueError:
+        count = 0
+    if count < 1:
+        raise ConfigError(f"path {spec!r}: N must be a positive number of paths, e.g. {example}")
+    return count
+
+
+def validation_spec(spec: str) -> tuple[str, int] | None:
+    """``validation:DISTRIBUTION[:N]`` (the first N, default 12, validation draws of a path distribution from
+    home: :func:`pathtrack.envs.sampled_path.validation_paths`) as ``(DISTRIBUTION, N)``; None for any other spec."""
+    if not spec.startswith("validation:"):
+        return None
+    from pathtrack.paths.distributions import PATH_DISTRIBUTIONS
+
+    parts = spec.split(":")
+    if len(parts) not in (2, 3) or parts[1] not in PATH_DISTRIBUTIONS:
+        raise ConfigError(f"path {spec!r}: expected validation:DISTRIBUTION or validation:DISTRIBUTION:N with "
+                          f"DISTRIBUTION one of {', '.join(sorted(PATH_DISTRIBUTIONS))}")
+    return parts[1], (_count(spec, parts[2], f"validation:{parts[1]}:12") if len(parts) == 3 else VALIDATION_COUNT)
 
 
 def suite_spec(spec: str) -> tuple[str, int | None] | None:
@@ -125,15 +153,7 @@ def suite_spec(spec: str) -> tuple[str, int | None] | None:
     parts = spec.split(":")
     if len(parts) not in (2, 3) or parts[1] not in SUITES:
         raise ConfigError(f"path {spec!r}: expected suite:VERSION or suite:VERSION:N with VERSION one of {', '.join(SUITES)}")
-    count = None
-    if len(parts) == 3:
-        try:
-            count = int(parts[2])
-        except ValueError:
-            count = 0
-        if count < 1:
-            raise ConfigError(f"path {spec!r}: N must be a positive number of paths, e.g. suite:{parts[1]}:10")
-    return parts[1], count
+    return parts[1], (_count(spec, parts[2], f"suite:{parts[1]}:10") if len(parts) == 3 else None)
 
 
 def path_config(spec: str) -> PathConfig | None:
@@ -172,19 +192,19 @@ def robustness(
     if len(kinds) > 1:
         raise ConfigError(f"the trackers compared must share robot and control mode, got {sorted((r, m.value) for r, m in kinds)}")
     reference = learned[0].env_config if learned else EnvConfig()
-    cases: list[PathConfig | SuitePath | None] = []
-    suites = {}
+    cases: list[PathConfig | HomePath | None] = []
     for spec in path_specs:
-        in_suite = suite_spec(spec)
-        if in_suite is None:
+        in_suite, in_validation = suite_spec(spec), validation_spec(spec)
+        if in_validation is not None:
+            cases.extend(HomePath(p) for p in validation_paths(reference, *in_validation))
+        elif in_suite is not None:
+            version, count = in_suite
+            suite = _load_suite(reference.robot, version)
+            if count is not None and count > len(suite.paths):
+                raise ConfigError(f"path {spec!r}: held-out suite {version} has {len(suite.paths)} paths for {reference.robot}")
+            cases.extend(HomePath(p) for p in suite.paths[:count])
+        else:
             cases.append(path_config(spec))
-            continue
-        version, count = in_suite
-        suites[version] = suites.get(version) or _load_suite(reference.robot, version)
-        available = len(suites[version].paths)
-        if count is not None and count > available:
-            raise ConfigError(f"path {spec!r}: held-out suite {version} has {available} paths for {reference.robot}")
-        cases.extend(SuitePath(version, i) for i in range(count or available))
     entries = (ik_entries(reference) if include_ik else []) + learned
     cells: dict[str, dict[str, dict]] = {}
     for name in names:
@@ -193,9 +213,9 @@ def robustness(
         for entry in entries:
             errors, finals, failures = [], [], 0
             for case in cases:
-                if isinstance(case, SuitePath):  # from the home pose, with the path's obstacles in the scene's slots
-                    source = FixedPath(suites[case.version].paths[case.index])
-                    env = make_env(benchmark_config(entry.env_config), perturbation=condition.perturbation, path_source=source)
+                if isinstance(case, HomePath):  # from the home pose, with the path's obstacles in the scene's slots
+                    env = make_env(benchmark_config(entry.env_config), perturbation=condition.perturbation,
+                                   path_source=FixedPath(case.path))
                 else:
                     cfg = entry.env_config if case is None else entry.env_config.model_copy(update={"path": case})
                     env = make_env(cfg, perturbation=condition.perturbation)

@@ -47,6 +47,24 @@ class SampledPathEnv(PathTrackingEnv):
         self.controller.reset(q)
 
 
+#: The seeds of the validation paths: draws ``VALIDATION_SEED + i`` of a training distribution, from home.
+#: Training episodes are drawn with other seeds, the held-out suite from its own (``paths/heldout``).
+VALIDATION_SEED = 10_000_000
+
+
+def validation_paths(env_config: EnvConfig, distribution: str, count: int) -> list[DesiredPath]:
+    """The first ``count`` validation paths of ``distribution`` for ``env_config``'s arm, drawn from the home
+    pose: what a choice between trackers (or of a setting) is made on, so the held-out suite stays unseen."""
+    from pathtrack.paths.distributions import make_path_distribution
+
+    draw_env = PathTrackingEnv(env_config.model_copy(update={"reset_noise": 0.0}), path_source=make_path_distribution(distribution))
+    paths = []
+    for i in range(count):
+        draw_env.reset(seed=VALIDATION_SEED + i)
+        paths.append(draw_env.path)
+    return paths
+
+
 #: Obstacle slots of a benchmark scene: room for the held-out RRT paths' (at most 3) and a user path's few.
 BENCHMARK_OBSTACLE_SLOTS = 4
 
