@@ -41,13 +41,12 @@ import numpy as np
 import torch
 
 from pathtrack.config import load_run_config
-from pathtrack.deploy.contract import build_contract, contract_markdown
-from pathtrack.deploy.export import contract_paths
+from pathtrack.deploy.contract import build_contract
+from pathtrack.deploy.export import write_contract
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
 from pathtrack.paths.distributions.samplers import PathSamplingError
-from pathtrack.storage import write_json, write_text
 from pathtrack.training.numpy_policy import NumpyActor
 from residual_headroom import (  # the sibling script (benchmarks/ is on sys.path)
     DetectingResidual,
@@ -208,11 +207,8 @@ def main() -> None:
         weights[-1] = np.concatenate([weights[-1], np.zeros((sizes[-1], act_dim), np.float32)], 1)
         biases[-1] = np.concatenate([biases[-1], np.full(act_dim, args.log_std, np.float32)])
         NumpyActor(weights, biases, env.action_space.low, env.action_space.high).save(args.save)
-        contract = build_contract(evaluation_run, make_env(evaluation), {"run": f"benchmarks/residual_imitation.py (a clone of {teacher.name!r})", "teacher": teacher.name})
-        contract["policy_file"], contract["format_of_policy"] = Path(args.save).name, "numpy"
-        json_path, md_path = contract_paths(Path(args.save))
-        write_json(json_path, contract)
-        write_text(md_path, contract_markdown(contract, Path(args.save).name))
+        source = {"run": f"benchmarks/residual_imitation.py (a clone of {teacher.name!r})", "teacher": teacher.name}
+        write_contract(Path(args.save), build_contract(evaluation_run, make_env(evaluation), source), "numpy")
         print(f"clone saved to {args.save} (contract beside it)")
     if args.json:
         with open(args.json, "w") as fh:

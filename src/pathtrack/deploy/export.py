@@ -30,6 +30,16 @@ def contract_paths(policy_path: Path) -> tuple[Path, Path]:
     return policy_path.with_name(policy_path.name + ".contract.json"), policy_path.with_name(policy_path.name + ".contract.md")
 
 
+def write_contract(policy_path: Path, contract: dict, fmt: str) -> tuple[Path, Path]:
+    """Write ``contract`` (from :func:`build_contract`) beside the ``fmt`` policy at ``policy_path``, as JSON and markdown."""
+    contract["policy_file"] = policy_path.name
+    contract["format_of_policy"] = fmt
+    json_path, md_path = contract_paths(policy_path)
+    write_json(json_path, contract)
+    write_text(md_path, contract_markdown(contract, policy_path.name))
+    return json_path, md_path
+
+
 def _actor_module(actor: NumpyActor):
     """The deterministic actor as a torch module (float32): hidden ReLU layers, the mean head, tanh, rescale."""
     import torch
@@ -124,12 +134,7 @@ def export_policy(run_dir: str | Path, fmt: str, out: str | Path) -> dict:
         with atomic_path(out, suffix=".npz") as tmp:
             actor.save(tmp)
     source = {"run": str(run.root), "policy_file": policy_file.name, "backend": config.train.backend, "algorithm": config.algorithm}
-    contract = build_contract(config, env, source)
-    contract["policy_file"] = out.name
-    contract["format_of_policy"] = fmt
-    json_path, md_path = contract_paths(out)
-    write_json(json_path, contract)
-    write_text(md_path, contract_markdown(contract, out.name))
+    json_path, md_path = write_contract(out, build_contract(config, env, source), fmt)
     obs = np.random.default_rng(0).normal(size=(1000, env.observation_space.shape[0])).astype(np.float32)
     gap = float(np.max(np.abs(load_exported(out)(obs) - model.predict(obs, deterministic=True)[0])))
     return {"policy": str(out), "contract_json": str(json_path), "contract_md": str(md_path), "max_abs_gap": gap}
