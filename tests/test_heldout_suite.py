@@ -13,6 +13,7 @@ from pathtrack.paths.heldout import (
     HELDOUT_ENTROPY,
     HELDOUT_WEIGHTS,
     HeldoutSeedError,
+    SuiteNotFoundError,
     heldout_seed_sequence,
     is_training_seed_sequence,
     load_suite,
@@ -65,3 +66,12 @@ def test_training_draws_never_reproduce_a_heldout_path():
     for seed in range(30):
         env.reset(seed=seed)
         assert env.path.points.tobytes() not in suite
+
+
+@pytest.mark.parametrize(("robot", "version", "named"), [("two_link", "v1", "two_link"), ("ur5", "v9", "'v9'")])
+def test_a_suite_that_does_not_exist_is_refused_naming_what_does(robot, version, named):
+    with pytest.raises(SuiteNotFoundError, match=named) as refusal:
+        load_suite(robot, version)
+    # Bad input (a ValueError, as the command line reports it), and still a missing file for older callers.
+    assert isinstance(refusal.value, ValueError) and isinstance(refusal.value, FileNotFoundError)
+    assert "ur5" in str(refusal.value) and "v1" in str(refusal.value)

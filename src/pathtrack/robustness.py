@@ -28,13 +28,6 @@ from pathtrack.paths.sources import FixedPath
 FAILURE_M = 0.02
 
 
-def _load_suite(robot: str, version: str):
-    try:
-        return load_suite(robot, version)
-    except FileNotFoundError as err:
-        raise ConfigError(str(err)) from None
-
-
 @dataclass
 class TrackerEntry:
     """One column of the table: a tracker and the environment configuration it acts in."""
@@ -199,7 +192,7 @@ def robustness(
             cases.extend(HomePath(p) for p in validation_paths(reference, *in_validation))
         elif in_suite is not None:
             version, count = in_suite
-            suite = _load_suite(reference.robot, version)
+            suite = load_suite(reference.robot, version)
             if count is not None and count > len(suite.paths):
                 raise ConfigError(f"path {spec!r}: held-out suite {version} has {len(suite.paths)} paths for {reference.robot}")
             cases.extend(HomePath(p) for p in suite.paths[:count])

@@ -31,10 +31,7 @@ def benchmark_policy(policy: str | Path, suite: str = "v1") -> dict:
         raise ConfigError(f"unknown held-out suite {suite!r}; shipped: {', '.join(SUITES)}")
     learned = load_tracker(policy)
     robot = learned.env_config.robot
-    try:
-        heldout = load_suite(robot, suite)
-    except FileNotFoundError as err:
-        raise ConfigError(str(err)) from None
+    heldout = load_suite(robot, suite)
     env = benchmark_env(learned.env_config)
     per_path = track_paths(env, _trackers(learned), heldout.paths)
     summaries = {name: summarize(rows) for name, rows in per_path.items()}

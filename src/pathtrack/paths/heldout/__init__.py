@@ -44,6 +44,10 @@ HELDOUT_WEIGHTS = {
 SUITES = ("v1",)
 
 
+class SuiteNotFoundError(ValueError, FileNotFoundError):
+    """No shipped held-out suite of that version for that arm (bad input: the message names what exists)."""
+
+
 class HeldoutSeedError(ValueError):
     """A seed for the held-out suite that could collide with the training seed space."""
 
@@ -102,10 +106,13 @@ def load_suite(robot: str, version: str = "v1", directory: Path = SUITE_DIR) -> 
     """The shipped held-out paths of ``robot`` (``ur5`` or ``iiwa7``) and the suite's manifest."""
     data, manifest_file = suite_files(robot, version, directory)
     if not data.is_file() or not manifest_file.is_file():
-        raise FileNotFoundError(f"no held-out suite {version!r} for robot {robot!r} (looked for {data.name} in {directory})")
+        raise SuiteNotFoundError(
+            f"no held-out suite {version!r} for robot {robot!r} (looked for {data.name} in {directory}); "
+            f"suites: {', '.join(SUITES)}, arms: {', '.join(sorted(ARM_KEYS))}"
+        )
     manifest = json.loads(manifest_file.read_text())
     if robot not in manifest.get("arms", {}):
-        raise FileNotFoundError(f"held-out suite {version!r} has no arm {robot!r}; it has {sorted(manifest.get('arms', {}))}")
+        raise SuiteNotFoundError(f"held-out suite {version!r} has no arm {robot!r}; it has {sorted(manifest.get('arms', {}))}")
     paths = []
     with np.load(data) as archive:
         count = sum(1 for k in archive.files if k.startswith("points_"))
