@@ -2,7 +2,7 @@
 
     python benchmarks/time_to_accuracy.py [--configs sb3-paper fast-ln-n8] [--seeds 0 1 2] [--sb3-seeds 0]
                                           [--max-steps 100000] [--sb3-max-steps 30000] [--eval-every 2000]
-                                          [--target 0.0283] [--stay 3] [--json out.json]
+                                          [--target 0.0283] [--stay 3] [--workers 1] [--json out.json]
 
 The cell: velocity control, n = 1, terminal reward (``ur5_velocity`` with ``env.terminal_reward=true``;
 the paper's Table 2 error there is 0.0283 m). Each (configuration, seed) is a real training run in a
@@ -18,14 +18,25 @@ complete, or at its step cap ("not reached", with the best error seen). Configur
 * ``fast-ln-n8``: the fast backend with LayerNorm critics and 8 batched envs (``env.controller=mujoco``,
   ``sac.gradient_steps=8``: one update per transition, as the paper's UTD 1).
 
-Ratios are taken within the run (median times over the seeds that reached the target); when
-SB3 does not reach it within its cap, the ratio is a lower bound (its cap time over the other's
-median). The machine's load average is printed: on a shared machine it moves every figure.
+``--workers 2`` runs two trainings at a time (one torch thread each), so that SB3 and the fast
+backend train side by side under the same load instead of one after the other under whatever
+load each meets.
+
+Ratios are taken within the run, on the median over **all** seeds of each configuration. A seed
+that does not reach the target within its cap is a censored time: for SB3 (the numerator) it
+counts as its run's wall-clock, a lower bound on its time; for the faster configuration (the
+denominator) as never, an upper bound. The ratio is exact only when every seed of both reached
+the target; otherwise it is a lower bound, and there is none when more than half the faster
+configuration's seeds did not reach it. The machine's load average is printed: on a shared
+machine it moves every figure.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import math
+import multiprocessing
 import json
 import os
 import statistics
@@ -63,11 +74,11 @@ class _StopWhenAccurate(Trainer):
     target = 0.0
     stay = 3
 
-    def evaluate_now(self, steps: int, train_return: float) -> None:
+    def evaluate_now(self, steps: int) -> None:
         if self.eval_env is not None and self.eval_env.config.controller != "python":
             # Accuracy is judged on the paper's environment, whichever controller the training env runs.
             self.eval_env = PathTrackingEnv(self.config.env.model_copy(update={"controller": "python"}))
-        super().evaluate_now(steps, train_return)
+        super().evaluate_now(steps)
         if streak_start(self.rows, self.target, self.stay) is not None:
             self.stop_requested = True
 
@@ -106,6 +117,46 @@ def run(name: str, seed: int, max_steps: int, eval_every: int, target: float, st
     }
 
 
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None  # JSON has no infinity: "never" is null
+
+
+def summarise(rows: list[dict], configs: list[str]) -> dict:
+    """Per configuration: seeds reached, the median time over all seeds, and its bounds when some are censored."""
+    summary = {}
+    for name in configs:
+        mine = [r for r in rows if r["config"] == name]
+        if not mine:
+            continue
+        done = [r["wall_time_s"] for r in mine if r["reached"]]
+        summary[name] = {
+            "reached": f"{len(done)}/{len(mine)}",
+            "median_wall_time_s": statistics.median(done) if len(done) == len(mine) else None,
+            # A censored seed is at least its run's wall-clock, and at most never.
+            "median_lower_bound_s": statistics.median(r["wall_time_s"] if r["reached"] else r["wall_time_run_s"] for r in mine),
+            "median_upper_bound_s": _finite(statistics.median(r["wall_time_s"] if r["reached"] else math.inf for r in mine)),
+            "steps_per_s": sum(r["steps_run"] for r in mine) / sum(r["wall_time_run_s"] for r in mine),
+        }
+    return summary
+
+
+def ratios_against_sb3(summary: dict) -> dict:
+    """SB3's median time over each other configuration's: exact, or the bound the censored seeds allow."""
+    reference = summary.get("sb3-paper")
+    ratios = {}
+    if reference is None:
+        return ratios
+    for name, s in summary.items():
+        if name == "sb3-paper" or s["median_upper_bound_s"] is None:
+            continue  # more than half its seeds never reached the target: no bound
+        exact = reference["median_wall_time_s"] is not None and s["median_wall_time_s"] is not None
+        ratios[name] = {
+            "x_faster_than_sb3": reference["median_lower_bound_s"] / s["median_upper_bound_s"],
+            "bound": "exact" if exact else "lower (a seed did not reach the target within its cap)",
+        }
+    return ratios
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--configs", nargs="+", default=["sb3-paper", "fast-ln-n8"], choices=list(CONFIGS))
@@ -116,6 +167,7 @@ def main() -> None:
     parser.add_argument("--eval-every", type=int, default=2000)
     parser.add_argument("--target", type=float, default=0.0283)
     parser.add_argument("--stay", type=int, default=3, help="consecutive evaluations at or below the target")
+    parser.add_argument("--workers", type=int, default=1, choices=[1, 2, 3, 4], help="trainings at a time")
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
     load_before = os.getloadavg()
@@ -128,9 +180,20 @@ def main() -> None:
         plan += [(i, name, seed, cap) for i, seed in enumerate(seeds)]
     plan.sort(key=lambda p: p[0])  # seed by seed, so that a cut-short run still holds every configuration
     with tempfile.TemporaryDirectory() as tmp:
-        for _, name, seed, cap in plan:
-            rows.append(run(name, seed, cap, args.eval_every, args.target, args.stay, Path(tmp)))
-            print(json.dumps(rows[-1]), flush=True)
+        if args.workers == 1:
+            for _, name, seed, cap in plan:
+                rows.append(run(name, seed, cap, args.eval_every, args.target, args.stay, Path(tmp)))
+                print(json.dumps(rows[-1]), flush=True)
+        else:
+            # spawn: each worker imports torch afresh (no forked thread pools).
+            context = multiprocessing.get_context("spawn")
+            with concurrent.futures.ProcessPoolExecutor(args.workers, mp_context=context) as pool:
+                futures = [pool.submit(run, name, seed, cap, args.eval_every, args.target, args.stay, Path(tmp))
+                           for _, name, seed, cap in plan]  # fmt: skip
+                for future in concurrent.futures.as_completed(futures):
+                    rows.append(future.result())
+                    print(json.dumps(rows[-1]), flush=True)
+            rows.sort(key=lambda r: (args.configs.index(r["config"]), r["seed"]))
     load_after = os.getloadavg()
     print(f"\ntarget: mean tracking error <= {args.target} m at {args.stay} consecutive evaluations (every {args.eval_every} "
           f"steps); load average {load_before[0]:.1f} at the start, {load_after[0]:.1f} at the end ({os.cpu_count()} cores)")
@@ -140,33 +203,19 @@ def main() -> None:
         reached = (f"{r['steps']}", f"{r['wall_time_s']:.0f}") if r["reached"] else ("not reached", "–")
         print(f"| {r['config']} | {r['seed']} | {reached[0]} | {reached[1]} | {r['best_error']:.4f} | {r['steps_run']} "
               f"| {r['wall_time_run_s']:.0f} | {r['max_steps']} |")
-    summary = {}
-    for name in args.configs:
-        mine = [r for r in rows if r["config"] == name]
-        done = [r["wall_time_s"] for r in mine if r["reached"]]
-        summary[name] = {
-            "reached": f"{len(done)}/{len(mine)}",
-            "median_wall_time_s": statistics.median(done) if done else None,
-            "longest_run_without_reaching_s": max((r["wall_time_run_s"] for r in mine if not r["reached"]), default=None),
-            "steps_per_s": sum(r["steps_run"] for r in mine) / sum(r["wall_time_run_s"] for r in mine),
-        }
-        s = summary[name]
-        median = f"{s['median_wall_time_s']:.0f} s" if s["median_wall_time_s"] is not None else "–"
+    summary = summarise(rows, args.configs)
+    for name, s in summary.items():
+        if s["median_wall_time_s"] is not None:
+            median = f"{s['median_wall_time_s']:.0f} s"
+        elif s["median_upper_bound_s"] is not None:
+            median = f"{s['median_lower_bound_s']:.0f}–{s['median_upper_bound_s']:.0f} s"
+        else:
+            median = f"> {s['median_lower_bound_s']:.0f} s"
         print(f"{name}: reached {s['reached']}, median time to accuracy {median}, {s['steps_per_s']:.0f} steps/s incl. evaluations")
-    reference = summary.get("sb3-paper")
-    ratios = {}
-    if reference:
-        for name, s in summary.items():
-            if name == "sb3-paper" or s["median_wall_time_s"] is None:
-                continue
-            if reference["median_wall_time_s"] is not None:
-                ratios[name] = {"x_faster_than_sb3": reference["median_wall_time_s"] / s["median_wall_time_s"], "bound": "exact"}
-            elif reference["longest_run_without_reaching_s"] is not None:
-                ratios[name] = {"x_faster_than_sb3": reference["longest_run_without_reaching_s"] / s["median_wall_time_s"],
-                                "bound": "lower (SB3 did not reach the target within its cap)"}  # fmt: skip
-        for name, r in ratios.items():
-            prefix = "" if r["bound"] == "exact" else "> "
-            print(f"{name} vs sb3-paper: {prefix}{r['x_faster_than_sb3']:.1f}x shorter time to accuracy ({r['bound']})")
+    ratios = ratios_against_sb3(summary)
+    for name, r in ratios.items():
+        prefix = "" if r["bound"] == "exact" else "> "
+        print(f"{name} vs sb3-paper: {prefix}{r['x_faster_than_sb3']:.1f}x shorter time to accuracy ({r['bound']})")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"args": vars(args), "load_average": [load_before, load_after], "rows": rows, "summary": summary,
