@@ -45,6 +45,7 @@ from pathtrack.deploy.contract import build_contract
 from pathtrack.deploy.export import write_contract
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
+from pathtrack.envs.residual import widen_through_deadband
 from pathtrack.evaluation import run_episode
 from pathtrack.paths.distributions.samplers import PathSamplingError
 from pathtrack.training.numpy_policy import NumpyActor
@@ -65,12 +66,6 @@ OTHER_DRAWS_OFF = [
 ]
 
 
-def through_deadband_inverse(action: np.ndarray, deadband: float) -> np.ndarray:
-    """The policy output that :func:`pathtrack.envs.residual.soft_threshold` sends as ``action``: zero stays zero."""
-    widened = np.sign(action) * (deadband + np.abs(action) * (1.0 - deadband))
-    return np.where(action == 0.0, 0.0, widened).astype(np.float32)
-
-
 class WidenedTeacher(ZeroResidual):
     """A hand-written residual acting through the env's dead band (its actions widened by the inverse)."""
 
@@ -81,7 +76,7 @@ class WidenedTeacher(ZeroResidual):
         self.teacher.reset(env)
 
     def act(self, obs, env):
-        return through_deadband_inverse(self.teacher.act(obs, env), self.deadband)
+        return widen_through_deadband(self.teacher.act(obs, env), self.deadband)
 
 
 class ClonedResidual(ZeroResidual):

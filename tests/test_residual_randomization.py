@@ -338,11 +338,16 @@ def test_randomized_evaluation_scores_the_same_drawn_arms_each_time(tmp_path):
 
 
 def test_residual_deadband_sends_small_outputs_as_exactly_zero_and_keeps_the_full_range():
-    from pathtrack.envs.residual import soft_threshold
+    from pathtrack.envs.residual import soft_threshold, widen_through_deadband
 
     d = np.float32(0.05)
     a = np.array([0.0, 0.03, -0.05, 0.525, -1.0, 1.0], dtype=np.float32)
     np.testing.assert_allclose(soft_threshold(a, d), [0.0, 0.0, 0.0, 0.5, -1.0, 1.0], atol=1e-7)
+    # Its inverse gives the output that sends a wanted residual: zero stays zero, +-1 stays +-1.
+    wanted = np.array([0.0, 0.001, -0.3, 0.5, -1.0, 1.0], dtype=np.float32)
+    widened = widen_through_deadband(wanted, d)
+    np.testing.assert_allclose(widened[[0, 3, 4, 5]], [0.0, 0.525, -1.0, 1.0], atol=1e-7)
+    np.testing.assert_allclose(soft_threshold(widened, d), wanted, atol=1e-6)
     # Within the band the residual env is the IK exactly: bit for bit the zero-residual rollout.
     plain = make_env(EnvConfig(action_mode="residual", residual_scale=0.5))
     banded = make_env(EnvConfig(action_mode="residual", residual_scale=0.5, residual_deadband=0.05,

@@ -38,6 +38,17 @@ def soft_threshold(residual: np.ndarray, deadband: np.float32) -> np.ndarray:
     return (np.sign(residual) * shrunk).astype(np.float32)
 
 
+def widen_through_deadband(residual: np.ndarray, deadband: float) -> np.ndarray:
+    """The inverse of :func:`soft_threshold`: the output it sends as ``residual``; zero stays zero.
+
+    ``sign(r) * (d + |r| * (1 - d))``: what a policy must output for a wanted residual (the
+    labels of a residual cloned through the band, a hand-written residual run through it).
+    """
+    residual = np.asarray(residual, dtype=np.float32)
+    widened = np.sign(residual) * (np.float32(deadband) + np.abs(residual) * (np.float32(1.0) - np.float32(deadband)))
+    return np.where(residual == 0.0, np.float32(0.0), widened).astype(np.float32)
+
+
 class ResidualIKAction(gym.Wrapper):
     """``action -> clip(a_ik + scale * action, -1, 1)``; ``info['ik_action']`` and ``info['applied_action']`` say what was sent."""
 
