@@ -5,8 +5,8 @@
 Each benchmark measures its figures as ratios against a reference taken in the same run (these
 machines are noisy). Results: ``OUT/NAME.json`` per benchmark, ``OUT/summary.md`` with every
 table and the machine they ran on, ``OUT/all.json`` with everything. ``--long`` adds the full
-time-to-accuracy run (3 seeds, up to 100k steps, SB3 with the paper's settings and the fast backend with
-LayerNorm critics and 8 batched envs: hours); by default it runs a reduced one (one seed, 6000 steps:
+time-to-accuracy run (3 seeds, SB3 with the paper's settings up to 250k steps and the fast backend with
+LayerNorm critics and 8 batched envs up to 100k, two trainings side by side: about 1.5 hours on 2 cores); by default it runs a reduced one (one seed, 6000 steps:
 a check that it runs, not a time to accuracy). ``vector_env_throughput`` reports the batched env
 steps/s against N beside the default single env; ``training_throughput`` SB3, the fast backend and
 their N-env variants side by side; ``update_cost`` the gradient step against its arithmetic (what
@@ -44,7 +44,8 @@ QUICK = [
 LONG = [
     (
         "time_to_accuracy",
-        ["--configs", "sb3-paper", "fast-ln-n8", "--seeds", "0", "1", "2", "--max-steps", "100000", "--eval-every", "2000"],
+        ["--configs", "sb3-paper", "fast-ln-n8", "--seeds", "0", "1", "2", "--max-steps", "100000", "--sb3-max-steps", "250000",
+         "--eval-every", "2000", "--workers", "2"],  # fmt: skip
     )
 ]
 
