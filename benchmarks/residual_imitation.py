@@ -2,7 +2,7 @@
 
     python benchmarks/residual_imitation.py [--teacher measured|detect|detect-unload]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2]
+        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2] [--scale 0.5]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
@@ -28,6 +28,11 @@ action contract beside it, so that ``pathtrack robustness CLONE.npz --paths suit
 ``--deadband d`` trains and evaluates with ``env.residual_deadband: d`` (the residual's output is sent
 as exactly zero within +-d): the teacher's actions are labelled through the dead band's inverse, so
 what the env sends for a label is the teacher's action, and zero stays zero.
+
+``--scale s`` trains and evaluates with ``env.residual_scale: s`` (default: the config's, 0.5). The
+teacher's correction is bounded by it: a sustained correction larger than ``s`` times the action bound
+is clipped, which at 0.5 leaves the calibration correction at 9 mm of IK's 13 on the validation paths
+(docs/robustness.md, "Session 13").
 """
 
 from __future__ import annotations
@@ -108,6 +113,8 @@ def main() -> None:
     parser.add_argument("--log-std", type=float, default=-2.0, help="the saved actor's constant log-std")
     parser.add_argument("--deadband", type=float, default=0.0,
                         help="env.residual_deadband for learning and evaluation; labels through its inverse")
+    parser.add_argument("--scale", type=float, default=None,
+                        help="env.residual_scale for learning and evaluation (default: the config's)")
     args = parser.parse_args()
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
@@ -124,6 +131,8 @@ def main() -> None:
     else:
         draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,0]"]
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
+    if args.scale is not None:
+        terms.append(f"env.residual_scale={args.scale}")
     if args.deadband:
         terms.append(f"env.residual_deadband={args.deadband}")
         teacher = WidenedTeacher(teacher, args.deadband)
@@ -209,7 +218,7 @@ def main() -> None:
         with open(args.json, "w") as fh:
             json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit_mse, "seed": args.seed,
                        "hidden": sizes[1:], "iterations": args.iterations, "episodes": args.episodes, "dagger": args.dagger,
-                       "deadband": args.deadband, "set": args.set,
+                       "deadband": args.deadband, "scale": config.env.residual_scale, "set": args.set,
                        "mm_average_final": rows}, fh, indent=1)
 
 
