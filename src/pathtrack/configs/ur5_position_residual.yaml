@@ -1,7 +1,9 @@
-# UR5 position control, residual tracker on nominal physics: Jacobian IK command + 0.5 x a learned correction. The paper's
-# IK lags its reference in position mode (5.7 mm on the UR5 path: each increment is tracked by the PID a step late);
-# can a learned residual that anticipates beat it? LayerNorm critics, fast backend. Measured at 25 000 steps: 6.4 mm
-# against IK's 5.7 mm (not beaten; final distance 2.8 against 4.9 mm). See docs/robustness.md.
+# UR5 position control, residual tracker on nominal physics: Jacobian IK command + 0.5 x a learned correction. Can a
+# learned residual beat the paper's IK in position mode (5.7 mm on the UR5 path)? LayerNorm critics, fast backend.
+# Measured at 25 000 steps: 6.4 mm against IK's 5.7 mm (not beaten; final distance 2.8 against 4.9 mm). The IK's
+# error there is not a steady lag to anticipate: its along-path part changes sign (behind early, ahead later; +1.5 mm
+# on average), 3.6 mm is across the path, and leading the reference raises it (`benchmarks/position_lag.py`).
+# See docs/robustness.md.
 name: ur5_position_residual
 env:
   robot: ur5
