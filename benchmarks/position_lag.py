@@ -26,12 +26,11 @@ import json
 
 import numpy as np
 
-from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
-from residual_headroom import ZeroResidual, _term  # the sibling script (benchmarks/ is on sys.path)
+from residual_headroom import MeasuredPointResidual, ZeroResidual, _term  # the sibling script (benchmarks/ is on sys.path)
 
 
 class LeadResidual(ZeroResidual):
@@ -51,18 +50,6 @@ class LagResidual(ZeroResidual):
         base, scale = env.unwrapped, env.get_wrapper_attr("scale")
         lag = base.reference.q_ref - base.joint_positions()
         return np.clip(self.gain * lag / base.reference.max_increment / scale, -1.0, 1.0).astype(np.float32)
-
-
-class MeasuredPointPosition(ZeroResidual):
-    name = "measured point"
-
-    def __init__(self) -> None:
-        self.measured = JacobianIKTracker(feedback="measured")
-
-    def act(self, obs, env):
-        scale = env.get_wrapper_attr("scale")
-        a_measured = np.asarray(self.measured.act(obs, env), dtype=np.float32)
-        return np.clip((a_measured - _term(obs, env, "ik_action")) / scale, -1.0, 1.0).astype(np.float32)
 
 
 def error_split(episode) -> tuple[float, float]:
@@ -85,7 +72,7 @@ def main() -> None:
     args = parser.parse_args()
     config = load_run_config("ur5_position_residual", ["env.residual_scale=1.0"])
     trackers = [ZeroResidual(), *(LeadResidual(v) for v in args.leads), *(LagResidual(k) for k in args.lag_gains),
-                MeasuredPointPosition()]  # fmt: skip
+                MeasuredPointResidual()]  # fmt: skip
     rows = []
     for name in args.conditions:
         for tracker in trackers:

@@ -61,6 +61,9 @@ from residual_headroom import (  # the sibling script (benchmarks/ is on sys.pat
     ZeroResidual,
 )
 
+#: The residual's observation terms unless ``--terms`` says otherwise.
+DEFAULT_TERMS = "joint_pos,joint_vel,joint_vel_ref,target_delta,model_error"
+
 #: The residual mixture with every draw switched off but the calibration (and the delay, set per teacher).
 OTHER_DRAWS_OFF = [
     "env.randomization.payload_kg=[0.5,0.5]", "env.randomization.link_mass=0", "env.randomization.link_inertia=0",
@@ -97,8 +100,7 @@ class ClonedResidual(ZeroResidual):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--terms", default="joint_pos,joint_vel,joint_vel_ref,target_delta,model_error",
-                        help="env.observation_terms, comma-separated")
+    parser.add_argument("--terms", default=DEFAULT_TERMS, help="env.observation_terms, comma-separated")
     parser.add_argument("--teacher", choices=("measured", "detect", "detect-unload"), default="measured")
     parser.add_argument("--episodes", type=int, default=120)
     parser.add_argument("--iterations", type=int, default=4000)

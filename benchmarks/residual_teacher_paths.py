@@ -23,27 +23,15 @@ import numpy as np
 from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
-from pathtrack.envs.sampled_path import benchmark_config, validation_paths
+from pathtrack.envs.sampled_path import benchmark_config
 from pathtrack.evaluation import run_episode
-from pathtrack.paths.heldout import load_suite
 from pathtrack.paths.sources import FixedPath
-from pathtrack.robustness import FAILURE_M, suite_spec, validation_spec
+from pathtrack.robustness import FAILURE_M, home_paths
 from residual_headroom import DetectingUnloadingResidual, MeasuredPointResidual, ZeroResidual  # sibling scripts
-from residual_imitation import WidenedTeacher
+from residual_imitation import DEFAULT_TERMS, WidenedTeacher
 
 #: The observation of ``residual_imitation.py --teacher detect-unload``: the teachers read their terms from it.
-TERMS = ["env.observation_terms=[joint_pos,joint_vel,joint_vel_ref,target_delta,model_error]",
-         "env.residual_observe_reference_history=2"]  # fmt: skip
-
-
-def paths_of(spec: str, env_config) -> list:
-    in_validation, in_suite = validation_spec(spec), suite_spec(spec)
-    if in_validation is not None:
-        return validation_paths(env_config, *in_validation)
-    if in_suite is not None:
-        version, count = in_suite
-        return list(load_suite(env_config.robot, version).paths[:count])
-    raise SystemExit(f"--paths {spec!r}: expected validation:DISTRIBUTION[:N] or suite:VERSION[:N]")
+TERMS = [f"env.observation_terms=[{DEFAULT_TERMS}]", "env.residual_observe_reference_history=2"]
 
 
 def main() -> None:
@@ -60,7 +48,9 @@ def main() -> None:
         config = load_run_config("ur5_velocity_residual_mixture", [*TERMS, "env.randomization.enabled=false",
                                  "train.eval_dynamics=nominal", "env.observation_noise=false", f"env.residual_scale={scale}",
                                  f"env.residual_deadband={args.deadband}"])  # fmt: skip
-        paths = paths_of(args.paths, config.env)
+        paths = home_paths(args.paths, config.env)
+        if paths is None:
+            raise SystemExit(f"--paths {args.paths!r}: expected validation:DISTRIBUTION[:N] or suite:VERSION[:N]")
         teachers = {"zero (= IK)": ZeroResidual, "measured point": MeasuredPointResidual,
                     "detect + both + unload": DetectingUnloadingResidual}  # fmt: skip
         for name in args.conditions:

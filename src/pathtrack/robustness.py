@@ -149,6 +149,21 @@ def suite_spec(spec: str) -> tuple[str, int | None] | None:
     return parts[1], (_count(spec, parts[2], f"suite:{parts[1]}:10") if len(parts) == 3 else None)
 
 
+def home_paths(spec: str, env_config: EnvConfig) -> list[DesiredPath] | None:
+    """The paths a ``suite:`` or ``validation:`` spec names for ``env_config``'s arm (each run from home);
+    None for any other spec (``default``, ``seed:K``, a path file: see :func:`path_config`)."""
+    in_suite, in_validation = suite_spec(spec), validation_spec(spec)
+    if in_validation is not None:
+        return validation_paths(env_config, *in_validation)
+    if in_suite is None:
+        return None
+    version, count = in_suite
+    suite = load_suite(env_config.robot, version)
+    if count is not None and count > len(suite.paths):
+        raise ConfigError(f"path {spec!r}: held-out suite {version} has {len(suite.paths)} paths for {env_config.robot}")
+    return list(suite.paths[:count])
+
+
 def path_config(spec: str) -> PathConfig | None:
     """``default`` (the run's own path: the paper's), ``seed:K`` (the robot's default path planned with seed K:
     another RRT path around the obstacle for the UR5) or a path file."""
@@ -187,15 +202,9 @@ def robustness(
     reference = learned[0].env_config if learned else EnvConfig()
     cases: list[PathConfig | HomePath | None] = []
     for spec in path_specs:
-        in_suite, in_validation = suite_spec(spec), validation_spec(spec)
-        if in_validation is not None:
-            cases.extend(HomePath(p) for p in validation_paths(reference, *in_validation))
-        elif in_suite is not None:
-            version, count = in_suite
-            suite = load_suite(reference.robot, version)
-            if count is not None and count > len(suite.paths):
-                raise ConfigError(f"path {spec!r}: held-out suite {version} has {len(suite.paths)} paths for {reference.robot}")
-            cases.extend(HomePath(p) for p in suite.paths[:count])
+        from_home = home_paths(spec, reference)
+        if from_home is not None:
+            cases.extend(HomePath(p) for p in from_home)
         else:
             cases.append(path_config(spec))
     entries = (ik_entries(reference) if include_ik else []) + learned
