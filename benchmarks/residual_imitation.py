@@ -2,7 +2,7 @@
 
     python benchmarks/residual_imitation.py [--teacher measured|detect|detect-unload]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2] [--scale 0.5]
+        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2] [--teacher-floor 0.05] [--scale 0.5]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
@@ -16,7 +16,8 @@ network can hold it: a trained residual that does not find it is limited by its 
 
 ``--teacher detect`` clones the "detect + both" residual instead, on draws of one step of delay (or
 none) as well as the calibration, with ``residual_observe_reference_history: 2`` in the observation
-(the teacher's vote has memory; the clone must tell a delayed arm from the reference history alone).
+(``--reference-history k``; the teacher's vote has memory; the clone must tell a delayed arm from the
+reference history alone).
 
 ``--teacher detect-unload`` clones "detect + both + unload" (the elbow kept under 12 N m of gravity
 load by a null-space step), on the same draws and the mixture's weak motors, and evaluates every condition.
@@ -75,16 +76,24 @@ OTHER_DRAWS_OFF = [
 
 
 class WidenedTeacher(ZeroResidual):
-    """A hand-written residual acting through the env's dead band (its actions widened by the inverse)."""
+    """A hand-written residual acting through the env's dead band (its actions widened by the inverse).
 
-    def __init__(self, teacher, deadband: float) -> None:
-        self.teacher, self.deadband, self.name = teacher, deadband, teacher.name
+    With ``floor`` > 0 each component of the teacher's action smaller than ``floor`` in magnitude is
+    sent as zero (a hard threshold, so larger corrections pass whole): on the nominal arm the teachers
+    send small corrections nearly every step, which through the band's inverse become labels that
+    jump between -d and +d as they change sign, the hardest part of the fit for a clone."""
+
+    def __init__(self, teacher, deadband: float, floor: float = 0.0) -> None:
+        self.teacher, self.deadband, self.floor, self.name = teacher, deadband, np.float32(floor), teacher.name
 
     def reset(self, env) -> None:
         self.teacher.reset(env)
 
     def act(self, obs, env):
-        return widen_through_deadband(self.teacher.act(obs, env), self.deadband)
+        action = np.asarray(self.teacher.act(obs, env), dtype=np.float32)
+        if self.floor:
+            action = np.where(np.abs(action) < self.floor, np.float32(0.0), action)
+        return widen_through_deadband(action, self.deadband)
 
 
 class ClonedResidual(ZeroResidual):
@@ -115,6 +124,11 @@ def main() -> None:
     parser.add_argument("--log-std", type=float, default=-2.0, help="the saved actor's constant log-std")
     parser.add_argument("--deadband", type=float, default=0.0,
                         help="env.residual_deadband for learning and evaluation; labels through its inverse")
+    parser.add_argument("--reference-history", type=int, default=2,
+                        help="env.residual_observe_reference_history of the detect teachers' clones (each step's applied "
+                        "increment against the commands sent: with 4 commands remembered, up to 3 such comparisons)")
+    parser.add_argument("--teacher-floor", type=float, default=0.0,
+                        help="label the teacher's action components below this as zero (before the dead band's inverse)")
     parser.add_argument("--scale", type=float, default=None,
                         help="env.residual_scale for learning and evaluation (default: the config's)")
     args = parser.parse_args()
@@ -123,11 +137,11 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     terms = [f"env.observation_terms=[{args.terms}]"]
     if args.teacher == "detect":
-        terms.append("env.residual_observe_reference_history=2")
+        terms.append(f"env.residual_observe_reference_history={args.reference_history}")
         draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,1]"]
         teacher, conditions = DetectingResidual(), ("nominal", "delay_1_step", "calibration_1cm_1deg", "weak_joint")
     elif args.teacher == "detect-unload":  # the mixture's weak motors drawn as well: the states after a saturation are seen
-        terms.append("env.residual_observe_reference_history=2")
+        terms.append(f"env.residual_observe_reference_history={args.reference_history}")
         draws = [d for d in OTHER_DRAWS_OFF if "weak_joint" not in d] + ["env.randomization.delay_steps=[0,1]"]
         teacher, conditions = DetectingUnloadingResidual(), tuple(CONDITIONS)
     else:
@@ -135,9 +149,10 @@ def main() -> None:
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
     if args.scale is not None:
         terms.append(f"env.residual_scale={args.scale}")
-    if args.deadband:
-        terms.append(f"env.residual_deadband={args.deadband}")
-        teacher = WidenedTeacher(teacher, args.deadband)
+    if args.deadband or args.teacher_floor:
+        if args.deadband:
+            terms.append(f"env.residual_deadband={args.deadband}")
+        teacher = WidenedTeacher(teacher, args.deadband, args.teacher_floor)
     started = time.perf_counter()
 
     config = load_run_config("ur5_velocity_residual_mixture", [*draws, *terms, *args.set])
@@ -220,7 +235,8 @@ def main() -> None:
         with open(args.json, "w") as fh:
             json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit_mse, "seed": args.seed,
                        "hidden": sizes[1:], "iterations": args.iterations, "episodes": args.episodes, "dagger": args.dagger,
-                       "deadband": args.deadband, "scale": config.env.residual_scale, "set": args.set,
+                       "deadband": args.deadband, "teacher_floor": args.teacher_floor,
+                       "reference_history": args.reference_history, "scale": config.env.residual_scale, "set": args.set,
                        "mm_average_final": rows}, fh, indent=1)
 
 

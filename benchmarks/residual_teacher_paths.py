@@ -1,7 +1,7 @@
 """The hand-written residual teachers on many paths: what a clone of them could reach, scale by scale.
 
     python benchmarks/residual_teacher_paths.py [--paths validation:any_path_v1[:N] | suite:v1[:N]] [--scales 0.5 1 2]
-        [--deadband 0.2] [--conditions nominal calibration_1cm_1deg delay_1_step] [--json out.json]
+        [--deadband 0.2] [--floors 0 0.05] [--conditions nominal calibration_1cm_1deg delay_1_step] [--json out.json]
 
 ``benchmarks/residual_headroom.py`` runs the teachers on the paper's path; this runs the zero residual
 (the Jacobian IK itself), "measured point" and "detect + both + unload" on each path of the spec, from
@@ -10,7 +10,9 @@ clones, in the clones' environment (``ur5_velocity_residual_mixture`` with the o
 ``residual_imitation.py --teacher detect-unload`` uses, randomisation off), and reports the median,
 95th percentile and maximum average error and the failures (> 2 cm) per residual scale. A clone
 cannot beat its teacher: a teacher held back by the residual's bound says the bound, not the
-learning, is what to change. Choose on ``validation:`` paths; the held-out suite is for judging.
+learning, is what to change. ``--floors`` also runs the teachers with their action components below
+each floor sent as zero (``residual_imitation.py --teacher-floor``): what a clone labelled that way
+could reach. Choose on ``validation:`` paths; the held-out suite is for judging.
 """
 
 from __future__ import annotations
@@ -39,6 +41,8 @@ def main() -> None:
     parser.add_argument("--paths", default="validation:any_path_v1")
     parser.add_argument("--scales", type=float, nargs="+", default=[0.5, 1.0, 2.0])
     parser.add_argument("--deadband", type=float, default=0.2)
+    parser.add_argument("--floors", type=float, nargs="+", default=[0.0],
+                        help="teacher action components below this are sent as zero (residual_imitation.py --teacher-floor)")
     parser.add_argument("--conditions", nargs="+", default=["nominal", "calibration_1cm_1deg", "delay_1_step"],
                         choices=list(CONDITIONS))
     parser.add_argument("--json", help="write the numbers here")
@@ -51,15 +55,18 @@ def main() -> None:
         paths = home_paths(args.paths, config.env)
         if paths is None:
             raise SystemExit(f"--paths {args.paths!r}: expected validation:DISTRIBUTION[:N] or suite:VERSION[:N]")
-        teachers = {"zero (= IK)": ZeroResidual, "measured point": MeasuredPointResidual,
-                    "detect + both + unload": DetectingUnloadingResidual}  # fmt: skip
+        teachers = {"zero (= IK)": (ZeroResidual, 0.0)}
+        for floor in args.floors:
+            suffix = f", floor {floor:g}" if floor else ""
+            teachers |= {f"measured point{suffix}": (MeasuredPointResidual, floor),
+                         f"detect + both + unload{suffix}": (DetectingUnloadingResidual, floor)}
         for name in args.conditions:
-            for label, make in teachers.items():
+            for label, (make, floor) in teachers.items():
                 errors = []
                 for path in paths:
                     env = make_env(benchmark_config(config.env), perturbation=CONDITIONS[name].perturbation,
                                    path_source=FixedPath(path))  # fmt: skip
-                    tracker = make() if label.startswith("zero") else WidenedTeacher(make(), args.deadband)
+                    tracker = make() if label.startswith("zero") else WidenedTeacher(make(), args.deadband, floor)
                     errors.append(run_episode(env, tracker, seed=0).metrics()["mean_tracking_error"])
                 e = 1000 * np.array(errors)
                 rows.append({"scale": scale, "condition": name, "residual": label, "paths": len(e),
