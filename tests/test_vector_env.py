@@ -62,6 +62,11 @@ BIT_IDENTITY_CASES = [
     pytest.param({"robot": "ur5", "control_mode": "velocity", "max_episode_steps": 15}, id="ur5-velocity"),
     pytest.param({"robot": "ur5", "control_mode": "position", "max_episode_steps": 12, "observation_noise": True}, id="ur5-position-noise"),
     pytest.param({"robot": "iiwa7", "control_mode": "velocity", "max_episode_steps": 10, "interval": 5}, id="iiwa7-velocity-n5"),
+    pytest.param(  # the any-path configs' reward (ur5_any_path): the vector env must pass epsilon on
+        {"robot": "ur5", "control_mode": "velocity", "reward": "log_distance", "reward_log_epsilon": 0.002,
+         "max_episode_steps": 15},
+        id="ur5-velocity-log-distance",
+    ),
     pytest.param(
         {"robot": "two_link", "control_mode": "position", "discrete_actions": True, "max_episode_steps": 10},
         id="two_link-discrete",
