@@ -26,8 +26,15 @@ def test_general_tracker_is_shipped_with_its_config_and_benchmark(robot):
     assert shipped["suite"] == "v1" and shipped["summary"]["policy"]["paths"] == len(load_suite(robot).paths)
 
 
-def test_shipped_benchmark_numbers_are_what_the_tracker_does():
-    tracker = load_tracker("ur5_any_path")
+def test_the_log_reward_tracker_is_shipped_with_the_config_it_was_trained_with():
+    tracker = load_tracker("ur5_any_path_log")
+    assert tracker.env_config.reward == "log_distance" and tracker.env_config.path.sampler == "any_path_v1"
+    assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
+
+
+@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log"])
+def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
+    tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])
     env = benchmark_env(tracker.env_config)
     again = track_paths(env, {"policy": ActorTracker(tracker.actor)}, suite.paths[:2])["policy"]
