@@ -132,6 +132,10 @@ def main() -> None:
     parser.add_argument("--scale", type=float, default=None,
                         help="env.residual_scale for learning and evaluation (default: the config's)")
     args = parser.parse_args()
+    if not 0.0 <= args.teacher_floor < 1.0:
+        parser.error(f"--teacher-floor must be in [0, 1) (a share of the residual's bound), got {args.teacher_floor}")
+    if args.reference_history < 0:
+        parser.error(f"--reference-history must be >= 0, got {args.reference_history}")
     torch.manual_seed(args.seed)
     torch.set_num_threads(1)
     rng = np.random.default_rng(args.seed)

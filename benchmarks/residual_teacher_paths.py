@@ -47,6 +47,8 @@ def main() -> None:
                         choices=list(CONDITIONS))
     parser.add_argument("--json", help="write the numbers here")
     args = parser.parse_args()
+    if any(not 0.0 <= f < 1.0 for f in args.floors):
+        parser.error(f"--floors must be in [0, 1) (shares of the residual's bound), got {args.floors}")
     rows = []
     for scale in args.scales:
         config = load_run_config("ur5_velocity_residual_mixture", [*TERMS, "env.randomization.enabled=false",
