@@ -2,7 +2,7 @@
 
     python benchmarks/residual_imitation.py [--teacher measured|detect|detect-unload]
         [--terms joint_pos,joint_vel,joint_vel_ref,target_delta,model_error] [--episodes 120] [--iterations 4000]
-        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2] [--teacher-floor 0.05] [--scale 0.5]
+        [--seed 0] [--dagger 0] [--set KEY=VALUE ...] [--json out.json] [--hidden 256,256] [--save clone.npz [--log-std -2]] [--deadband 0.2] [--teacher-floor 0.05] [--delay-vote] [--scale 0.5]
 
 Behaviour cloning, not reinforcement learning: the teacher is the hand-written "measured point"
 residual of ``benchmarks/residual_headroom.py`` (what the IK closing its loop on the measured end
@@ -127,6 +127,8 @@ def main() -> None:
     parser.add_argument("--reference-history", type=int, default=2,
                         help="env.residual_observe_reference_history of the detect teachers' clones (each step's applied "
                         "increment against the commands sent: with 4 commands remembered, up to 3 such comparisons)")
+    parser.add_argument("--delay-vote", action="store_true",
+                        help="observe env.residual_observe_delay_vote (the detect teachers' delay vote, made by the env)")
     parser.add_argument("--teacher-floor", type=float, default=0.0,
                         help="label the teacher's action components below this as zero (before the dead band's inverse)")
     parser.add_argument("--scale", type=float, default=None,
@@ -151,6 +153,8 @@ def main() -> None:
     else:
         draws = [*OTHER_DRAWS_OFF, "env.randomization.delay_steps=[0,0]"]
         teacher, conditions = MeasuredPointResidual(), ("nominal", "calibration_1cm_1deg", "weak_joint")
+    if args.delay_vote:
+        terms.append("env.residual_observe_delay_vote=true")
     if args.scale is not None:
         terms.append(f"env.residual_scale={args.scale}")
     if args.deadband or args.teacher_floor:
@@ -240,7 +244,7 @@ def main() -> None:
             json.dump({"teacher": teacher.name, "terms": args.terms, "samples": len(x), "fit_mse": fit_mse, "seed": args.seed,
                        "hidden": sizes[1:], "iterations": args.iterations, "episodes": args.episodes, "dagger": args.dagger,
                        "deadband": args.deadband, "teacher_floor": args.teacher_floor,
-                       "reference_history": args.reference_history, "scale": config.env.residual_scale, "set": args.set,
+                       "reference_history": args.reference_history, "delay_vote": args.delay_vote, "scale": config.env.residual_scale, "set": args.set,
                        "mm_average_final": rows}, fh, indent=1)
 
 

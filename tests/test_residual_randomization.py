@@ -425,3 +425,27 @@ def test_reference_history_makes_an_actuation_delay_observable(delay):
         assert not np.allclose(applied, sent[1 - delay], atol=1e-3)
     with pytest.raises(ConfigError, match="needs the joint_vel_ref observation term"):
         make_env(EnvConfig(action_mode="residual", residual_observe_reference_history=1))
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_delay_vote_goes_to_one_under_a_step_of_delay_and_stays_at_zero_on_a_prompt_arm(delay):
+    config = EnvConfig(action_mode="residual", residual_observe_delay_vote=True)
+    env = make_env(config, perturbation=Perturbation(delay_steps=delay))
+    obs, _ = env.reset(seed=0)
+    assert env.get_wrapper_attr("observation_terms")[-1] == "delay_vote" and obs[-1] == 0.0
+    votes = []
+    for k in range(12):  # commands that change every step, so the prompt and the late one always tell apart
+        obs, *_ = env.step(np.full(6, 0.3 if k % 2 else -0.3, np.float32))
+        votes.append(float(obs[-1]))
+    expected = [1.0 - 0.8 ** (k + 1) for k in range(12)] if delay else [0.0] * 12  # 0.8 v + 0.2 per step
+    np.testing.assert_allclose(votes, expected, atol=1e-5)
+    assert env.reset(seed=1)[0][-1] == 0.0  # the memory is cleared at reset
+
+
+def test_delay_vote_off_leaves_the_observation_unchanged_and_position_mode_is_refused():
+    plain = make_env(EnvConfig(action_mode="residual"))
+    assert plain.reset(seed=0)[0].shape == plain.observation_space.shape
+    with_vote = make_env(EnvConfig(action_mode="residual", residual_observe_delay_vote=True))
+    assert with_vote.observation_space.shape[0] == plain.observation_space.shape[0] + 1
+    with pytest.raises(ConfigError, match="residual_observe_delay_vote needs env.control_mode 'velocity'"):
+        make_env(EnvConfig(action_mode="residual", residual_observe_delay_vote=True, control_mode="position"))

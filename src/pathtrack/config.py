@@ -350,6 +350,13 @@ class EnvConfig(_Strict):
         "needs the joint_vel_ref term). Its change from one observation to the next is the increment the controller "
         "applied: with the command history, an actuation delay is observable exactly. Not in the paper.",
     )
+    residual_observe_delay_vote: bool = Field(
+        default=False,
+        description="Residual mode, velocity control: append delay_vote, an exponential vote (decay 0.8) over the "
+        "steps on which the increment the controller applied tells the command just sent from the one before: 1 when "
+        "it was the one before (one step of actuation delay), 0 when it was the one just sent. A hand-written observer "
+        "of what the reference and command histories show one step at a time. Not in the paper.",
+    )
     residual_deadband: float = Field(
         default=0.0,
         ge=0,

@@ -29,6 +29,8 @@ TERM_DOCS: dict[str, tuple[str, bool, str]] = {
     "command_history": ("1 (normalised)", False, "the last k commands a_total sent to the arm, newest first, k x dof (residual mode)"),
     "joint_vel_history": ("rad/s", False, "the joint_vel entries of the last k observations before this one, newest first, "
                           "k x dof, zeros at reset (residual mode)"),
+    "delay_vote": ("1", False, "an exponential vote (decay 0.8) whether the increment the controller applied was the "
+                   "command sent one step earlier (1) or the one just sent (0); 0 at reset (residual mode)"),
     "joint_vel_ref_history": ("rad/s", False, "the joint_vel_ref entries of the last k observations before this one, "
                               "newest first, k x dof, zeros at reset (residual mode)"),
 }

@@ -19,7 +19,10 @@ it): beside the commands sent, how the arm answered them, which is where a delay
 shows. With ``reference_history = k`` it sees the velocity reference of its last k observations
 (``joint_vel_ref_history``): the change from one to the next is the increment the controller
 applied, which is the command just sent on a prompt arm and the one before it under one step of
-actuation delay, so with the command history the delay is observable exactly.
+actuation delay, so with the command history the delay is observable exactly. With ``delay_vote`` it
+sees that comparison already made and remembered (velocity control): after each step the applied
+increment of the velocity reference is compared with the command just sent and the one before, and
+where the two tell apart a vote moves 0.2 of the way towards 1 (the one before: a delayed arm) or 0.
 """
 
 from __future__ import annotations
@@ -63,6 +66,7 @@ class ResidualIKAction(gym.Wrapper):
         ik: JacobianIKTracker | None = None,
         penalty_weight: float = 0.0,
         deadband: float = 0.0,
+        delay_vote: bool = False,
     ) -> None:
         super().__init__(env)
         base = env.unwrapped
@@ -98,13 +102,18 @@ class ResidualIKAction(gym.Wrapper):
 
             start = observation_size(inner_terms[: inner_terms.index(term)], dof, base.robot.task_dim)
             self._remembered.append((f"{term}_history", slice(start, start + dof), np.zeros((int(k), dof), dtype=np.float32)))
+        self.delay_vote = bool(delay_vote)
+        if self.delay_vote and base.reference.mode.value != "velocity":
+            raise ConfigError("env.residual_observe_delay_vote needs env.control_mode 'velocity' (it compares the "
+                              f"velocity reference's increments with the commands sent), got {base.reference.mode.value!r}")
         added = (
             (("ik_action",) if observe_ik else ())
             + (("command_history",) if history else ())
             + tuple(name for name, _, _ in self._remembered)
+            + (("delay_vote",) if self.delay_vote else ())
         )
         self.observation_terms = inner_terms + added
-        self.observation_term_sizes = {"ik_action": dof, "command_history": history * dof,
+        self.observation_term_sizes = {"ik_action": dof, "command_history": history * dof, "delay_vote": 1,
                                        **{name: buffer.size for name, _, buffer in self._remembered}}
         size = env.observation_space.shape[0] + sum(self.observation_term_sizes[t] for t in added)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
@@ -112,10 +121,14 @@ class ResidualIKAction(gym.Wrapper):
         self._ik_action = np.zeros(dof, dtype=np.float32)
         self._sent = np.zeros((self.history, dof), dtype=np.float32)  # newest first
         self._last_inner_obs: np.ndarray | None = None
+        self._vote = np.zeros(1, dtype=np.float32)
+        self._previous_applied = np.zeros(dof, dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self._sent[:] = 0.0
+        self._vote[:] = 0.0
+        self._previous_applied[:] = 0.0
         for _, _, buffer in self._remembered:
             buffer[:] = 0.0  # the arm starts at rest, its velocity reference at zero
         self.ik.reset(self.env)
@@ -131,7 +144,11 @@ class ResidualIKAction(gym.Wrapper):
             residual = soft_threshold(residual, self.deadband)
         applied = np.clip(self._ik_action + self.scale * residual, -1.0, 1.0)
         previous = self._last_inner_obs
+        reference = self.env.unwrapped.reference
+        reference_before = reference.dq_ref.copy() if self.delay_vote else None
         obs, reward, terminated, truncated, info = self.env.step(applied)
+        if self.delay_vote:
+            self._update_delay_vote((reference.dq_ref - reference_before) / reference.max_increment, applied)
         for _, part, buffer in self._remembered:
             buffer[1:] = buffer[:-1]
             buffer[0] = previous[part]
@@ -148,9 +165,17 @@ class ResidualIKAction(gym.Wrapper):
         self._ik_action = np.asarray(self.ik.act(obs, self.env), dtype=np.float32)
         return self._observe(obs), reward, terminated, truncated, info
 
+    def _update_delay_vote(self, increment: np.ndarray, applied: np.ndarray) -> None:
+        # As the "detect" teacher of benchmarks/residual_headroom.py: vote only where the two commands tell apart.
+        prompt = float(np.linalg.norm(increment - applied))
+        late = float(np.linalg.norm(increment - self._previous_applied))
+        if max(prompt, late) > 1e-3:
+            self._vote[0] = np.float32(0.8) * self._vote[0] + np.float32(0.2 * (late < prompt))
+        self._previous_applied = applied.astype(np.float32)
+
     def _observe(self, obs: np.ndarray) -> np.ndarray:
         self._last_inner_obs = obs
-        if not self.observe_ik and not self.history and not self._remembered:
+        if not self.observe_ik and not self.history and not self._remembered and not self.delay_vote:
             return obs
         parts = [np.asarray(obs, dtype=np.float32)]
         if self.observe_ik:
@@ -158,4 +183,6 @@ class ResidualIKAction(gym.Wrapper):
         if self.history:
             parts.append(self._sent.ravel())
         parts.extend(buffer.ravel() for _, _, buffer in self._remembered)
+        if self.delay_vote:
+            parts.append(self._vote.copy())
         return np.concatenate(parts)

@@ -37,6 +37,7 @@ def _residual(env, env_config: EnvConfig):
         history=env_config.residual_observe_history,
         velocity_history=env_config.residual_observe_velocity_history,
         reference_history=env_config.residual_observe_reference_history,
+        delay_vote=env_config.residual_observe_delay_vote,
         penalty_weight=env_config.residual_penalty_weight,
         deadband=env_config.residual_deadband,
     )
