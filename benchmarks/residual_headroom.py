@@ -48,6 +48,7 @@ from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
+from pathtrack.envs.residual import delay_vote_step
 from pathtrack.deploy.contract import observation_layout, observation_terms_and_sizes
 from pathtrack.evaluation import run_episode
 from pathtrack.robots.kinematics import damped_least_squares
@@ -99,9 +100,7 @@ class DetectingResidual(ZeroResidual):
         reference = env.unwrapped.reference
         if self.previous_reference is not None and len(sent) > 1:
             applied = (reference.dq_ref - self.previous_reference) / reference.max_increment
-            prompt, late = np.linalg.norm(applied - sent[0]), np.linalg.norm(applied - sent[1])
-            if max(prompt, late) > 1e-3:  # the two commands tell apart
-                self.delay_vote = 0.8 * self.delay_vote + 0.2 * float(late < prompt)
+            self.delay_vote = delay_vote_step(self.delay_vote, applied, sent[0], sent[1])
         self.previous_reference = reference.dq_ref.copy()
         residual = self.measured.act(obs, env)
         if self.delay_vote > 0.5:

@@ -52,6 +52,18 @@ def widen_through_deadband(residual: np.ndarray, deadband: float) -> np.ndarray:
     return np.where(residual == 0.0, np.float32(0.0), widened).astype(np.float32)
 
 
+def delay_vote_step(vote, increment: np.ndarray, sent_now: np.ndarray, sent_before: np.ndarray):
+    """The delay vote after one control step: where the increment the controller applied tells the command
+    just sent from the one before (they differ by more than 1e-3), ``0.8 * vote + 0.2`` if it was the one
+    before (a delayed arm), ``0.8 * vote`` if it was the one just sent; otherwise ``vote`` unchanged.
+    Keeps ``vote``'s type (a float32 vote stays float32)."""
+    prompt = float(np.linalg.norm(increment - sent_now))
+    late = float(np.linalg.norm(increment - sent_before))
+    if max(prompt, late) > 1e-3:
+        return 0.8 * vote + 0.2 * float(late < prompt)
+    return vote
+
+
 class ResidualIKAction(gym.Wrapper):
     """``action -> clip(a_ik + scale * action, -1, 1)``; ``info['ik_action']`` and ``info['applied_action']`` say what was sent."""
 
@@ -144,11 +156,14 @@ class ResidualIKAction(gym.Wrapper):
             residual = soft_threshold(residual, self.deadband)
         applied = np.clip(self._ik_action + self.scale * residual, -1.0, 1.0)
         previous = self._last_inner_obs
-        reference = self.env.unwrapped.reference
-        reference_before = reference.dq_ref.copy() if self.delay_vote else None
+        if self.delay_vote:
+            reference = self.env.unwrapped.reference
+            reference_before = reference.dq_ref.copy()
         obs, reward, terminated, truncated, info = self.env.step(applied)
         if self.delay_vote:
-            self._update_delay_vote((reference.dq_ref - reference_before) / reference.max_increment, applied)
+            increment = (reference.dq_ref - reference_before) / reference.max_increment
+            self._vote[0] = delay_vote_step(self._vote[0], increment, applied, self._previous_applied)
+            self._previous_applied = applied.copy()
         for _, part, buffer in self._remembered:
             buffer[1:] = buffer[:-1]
             buffer[0] = previous[part]
@@ -164,14 +179,6 @@ class ResidualIKAction(gym.Wrapper):
         # The IK command for the next step, from the state this step left (what the policy will see).
         self._ik_action = np.asarray(self.ik.act(obs, self.env), dtype=np.float32)
         return self._observe(obs), reward, terminated, truncated, info
-
-    def _update_delay_vote(self, increment: np.ndarray, applied: np.ndarray) -> None:
-        # As the "detect" teacher of benchmarks/residual_headroom.py: vote only where the two commands tell apart.
-        prompt = float(np.linalg.norm(increment - applied))
-        late = float(np.linalg.norm(increment - self._previous_applied))
-        if max(prompt, late) > 1e-3:
-            self._vote[0] = np.float32(0.8) * self._vote[0] + np.float32(0.2 * (late < prompt))
-        self._previous_applied = applied.astype(np.float32)
 
     def _observe(self, obs: np.ndarray) -> np.ndarray:
         self._last_inner_obs = obs
