@@ -1,31 +1,17 @@
 """The any-path benchmark scripts end to end at a tiny size: what they write, and their errors."""
 
 import csv
-import importlib.util
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-BENCHMARKS = Path(__file__).parents[1] / "benchmarks"
-
-
-def _script(name: str):
-    sys.path.insert(0, str(BENCHMARKS))  # train_any_path imports its sibling any_path_validation
-    try:
-        spec = importlib.util.spec_from_file_location(name, BENCHMARKS / f"{name}.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-        return module
-    finally:
-        sys.path.remove(str(BENCHMARKS))
+from benchmark_scripts import load_script
 
 
 def test_train_any_path_writes_a_run_that_validation_scores(tmp_path, capsys):
     run = tmp_path / "run"
-    _script("train_any_path").main([
+    load_script("train_any_path").main([
         "--config", "ur5_any_path", "--out", str(run), "--steps", "240", "--eval-every", "120", "--validation-paths", "2",
         "--num-envs", "2", "--curriculum-steps", "1000", "sac.learning_starts=60", "sac.batch_size=16",
         "sac.buffer_size=1000", "sac.hidden_sizes=[16,16]",
@@ -40,7 +26,7 @@ def test_train_any_path_writes_a_run_that_validation_scores(tmp_path, capsys):
     assert "any_path_v1" in (run / "config.yaml").read_text()
     # The validation script loads the run, scores it on the same validation paths, and writes JSON.
     out = tmp_path / "validation.json"
-    assert _script("any_path_validation").main([str(run), "--paths", "2", "--json", str(out)]) == 0
+    assert load_script("any_path_validation").main([str(run), "--paths", "2", "--json", str(out)]) == 0
     result = json.loads(out.read_text())["results"][str(run)]
     # Same two validation paths, same best actor: the median training recorded for it, exactly.
     assert result["validation"]["median_error"] == pytest.approx(summary["best_median_error"], rel=1e-9)
@@ -50,20 +36,20 @@ def test_train_any_path_writes_a_run_that_validation_scores(tmp_path, capsys):
 
 def test_train_any_path_names_a_bad_override(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
-        _script("train_any_path").main(["--out", str(tmp_path / "run"), "sac.no_such_field=1"])
+        load_script("train_any_path").main(["--out", str(tmp_path / "run"), "sac.no_such_field=1"])
     assert stop.value.code == 2 and "no_such_field" in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
 
 
 def test_validation_refuses_a_missing_run_in_one_line(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
-        _script("any_path_validation").main([str(tmp_path / "nowhere")])
+        load_script("any_path_validation").main([str(tmp_path / "nowhere")])
     assert stop.value.code == 2 and "nowhere" in capsys.readouterr().err
 
 
 def test_coverage_script_retimes_the_papers_path_and_measures_the_joint_envelope(tmp_path):
     out = tmp_path / "coverage.json"
-    assert _script("any_path_coverage").main(["ur5_any_path", "--paths", "3", "--json", str(out)]) == 0
+    assert load_script("any_path_coverage").main(["ur5_any_path", "--paths", "3", "--json", str(out)]) == 0
     result = json.loads(out.read_text())
     timing = {row["timing"]: row for row in result["timing"]}
     assert len(timing) == 12 and timing["as published"]["points"] == 100  # the paper's UR5 path
@@ -74,5 +60,5 @@ def test_coverage_script_retimes_the_papers_path_and_measures_the_joint_envelope
     assert 0 <= cov["steps_outside"] <= cov["steps"] + 1
     assert (cov["first_step_outside"] is None) == (cov["steps_outside"] == 0)
     with pytest.raises(SystemExit) as stop:
-        _script("any_path_coverage").main(["ur5_any_path", "--distribution", "no_such_mix"])
+        load_script("any_path_coverage").main(["ur5_any_path", "--distribution", "no_such_mix"])
     assert stop.value.code == 2

@@ -1,24 +1,15 @@
 """benchmarks/residual_imitation.py: the labels a clone learns are what the env sends for the teacher."""
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from benchmark_scripts import load_script
 from pathtrack.envs.residual import soft_threshold
-
-BENCHMARKS = Path(__file__).parents[1] / "benchmarks"
 
 
 @pytest.fixture(scope="module")
 def imitation():
-    sys.path.insert(0, str(BENCHMARKS))  # the script imports its sibling residual_headroom.py
-    try:
-        import residual_imitation
-    finally:
-        sys.path.remove(str(BENCHMARKS))
-    return residual_imitation
+    return load_script("residual_imitation")  # it imports its sibling residual_headroom.py
 
 
 class _FixedTeacher:
