@@ -60,3 +60,27 @@ def test_log_distance_reward_is_minus_log1p_of_the_distance_over_epsilon():
         assert r_paper < 0 and r_log == pytest.approx(-np.log1p(-r_paper / 0.002))
     with pytest.raises(ConfigError, match="reward_log_epsilon"):
         PathTrackingEnv(robot="ur5", reward="log_distance", reward_log_epsilon=0.0)
+
+
+def test_log_linear_distance_reward_adds_a_linear_term_that_keeps_paying_far_from_the_path():
+    from pathtrack.envs.rewards import log_distance, log_linear_distance
+
+    far, farther = np.array([0.3, 0.4, 0.0]), np.array([0.6, 0.8, 0.0])  # 0.5 m and 1 m off
+    assert log_linear_distance(np.zeros(3), far) == pytest.approx(-20 * 0.5 - np.log(501.0))
+    assert log_linear_distance(np.zeros(3), far, epsilon=0.002, weight=4.0) == pytest.approx(-2.0 - np.log(251.0))
+    assert log_linear_distance(np.ones(3), np.ones(3)) == 0.0
+    # Coming back from 1 m to 0.5 m: the log term alone pays ln(1001/501) = 0.69, the linear term 10 more.
+    gain_log = log_distance(np.zeros(3), far) - log_distance(np.zeros(3), farther)
+    gain_blend = log_linear_distance(np.zeros(3), far) - log_linear_distance(np.zeros(3), farther)
+    assert gain_log == pytest.approx(np.log(1001 / 501)) and gain_blend == pytest.approx(10 + gain_log)
+    # The env passes epsilon and the weight on: the same steps as under -d, r = -w d - ln(1 + d / eps).
+    plain = PathTrackingEnv(robot="ur5", control_mode="velocity")
+    blended = PathTrackingEnv(robot="ur5", control_mode="velocity", reward="log_linear_distance",
+                              reward_log_epsilon=0.002, reward_linear_weight=5.0)
+    for env in (plain, blended):
+        env.reset(seed=0)
+    for action in (np.full(6, 0.4), np.full(6, -0.2), np.zeros(6)):
+        r_paper, r_blend = plain.step(action)[1], blended.step(action)[1]
+        assert r_paper < 0 and r_blend == pytest.approx(5.0 * r_paper - np.log1p(-r_paper / 0.002))
+    with pytest.raises(ConfigError, match="reward_linear_weight"):
+        PathTrackingEnv(robot="ur5", reward="log_linear_distance", reward_linear_weight=-1.0)

@@ -291,13 +291,19 @@ class EnvConfig(_Strict):
         default="path_end",
         description="When reaching the goal counts: once the path's last point is due (default), or at any step.",
     )
-    reward: Literal["negative_distance", "exp_negative_distance", "log_distance"] | None = Field(
+    reward: Literal["negative_distance", "exp_negative_distance", "log_distance", "log_linear_distance"] | None = Field(
         default=None,
         description="None: exp(-d) for the two-link arm (section 4.1), -d otherwise (Eq. 15). log_distance (not in "
-        "the paper): -ln(1 + d / reward_log_epsilon), which pays for millimetres.",
+        "the paper): -ln(1 + d / reward_log_epsilon), which pays for millimetres. log_linear_distance (not in the "
+        "paper): -reward_linear_weight * d - ln(1 + d / reward_log_epsilon), which also pays for coming back from far.",
     )
     reward_log_epsilon: float = Field(
-        default=0.001, gt=0, le=0.1, description="log_distance: the distance (m) below which the reward is about -d/epsilon."
+        default=0.001, gt=0, le=0.1,
+        description="log_distance, log_linear_distance: the distance (m) below which the log term is about -d/epsilon.",
+    )
+    reward_linear_weight: float = Field(
+        default=20.0, ge=0, le=1000.0,
+        description="log_linear_distance: the weight (1/m) of its -d term; 20 equals the log term's slope (1 / (epsilon + d)) at 5 cm.",
     )
     reward_action_rate_weight: float = Field(
         default=0.0, ge=0, description="Reward minus this x ||a_t - a_(t-1)||^2 (normalised actions). 0: the paper's reward."

@@ -37,8 +37,17 @@ def log_distance(target: np.ndarray, position: np.ndarray, epsilon: float = 0.00
     return -math.log1p(math.dist(target, position) / epsilon)
 
 
+def log_linear_distance(target: np.ndarray, position: np.ndarray, epsilon: float = 0.001, weight: float = 20.0) -> float:
+    """Not in the paper: r = -weight * ||p* - p|| - ln(1 + ||p* - p|| / epsilon). The log term pays for the last
+    millimetres (its slope 1 / (epsilon + d) is 1000 per m at 0 against the linear 20); the linear term keeps
+    paying for large errors, where the log term flattens (at 0.1 m its slope is 10 per m, the linear term's 20),
+    so a policy that has lost the path still gains by coming back."""
+    d = math.dist(target, position)
+    return -weight * d - math.log1p(d / epsilon)
+
+
 REWARDS = {"negative_distance": negative_distance, "exp_negative_distance": exp_negative_distance,
-           "log_distance": log_distance}
+           "log_distance": log_distance, "log_linear_distance": log_linear_distance}
 
 
 def terminal_bonus(config, goal_distance: float) -> float:

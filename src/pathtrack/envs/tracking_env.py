@@ -159,6 +159,8 @@ class PathTrackingEnv(gym.Env):
         self._reward_fn = REWARDS[reward]
         if reward == "log_distance":
             self._reward_fn = functools.partial(self._reward_fn, epsilon=cfg.reward_log_epsilon)
+        elif reward == "log_linear_distance":
+            self._reward_fn = functools.partial(self._reward_fn, epsilon=cfg.reward_log_epsilon, weight=cfg.reward_linear_weight)
 
         self.reference = IncrementalReference(
             cfg.control_mode,
