@@ -48,6 +48,18 @@ def test_window_velocity_and_previous_action_by_hand():
     assert np.allclose(obs[3 * k : 3 * k + 3], 0.0, atol=1e-6)
 
 
+def test_joint_pos_sincos_is_the_same_for_angles_2_pi_apart():
+    env, obs = _line_env(("joint_pos", "joint_pos_sincos"))
+    q = obs[:6]
+    assert np.allclose(obs[6:], np.concatenate([np.sin(q), np.cos(q)]), atol=1e-6)  # float32 observation
+    assert observation_size(("joint_pos_sincos",), 7, 3) == 14
+    wrist = env.readout.qpos_adr[4]
+    env.data.qpos[wrist] -= 2 * np.pi  # the UR5's wrist 2 has +-2 pi of range: the same pose, another angle
+    unwrapped = TERMS["joint_pos_sincos"][0](env)
+    env.data.qpos[wrist] += 2 * np.pi
+    assert np.allclose(unwrapped, TERMS["joint_pos_sincos"][0](env), atol=1e-12)
+
+
 def test_end_effector_frame_terms_rotate_the_base_frame_ones():
     env, _ = _line_env(ANY_PATH_TERMS)
     base = TERMS["path_window"][0](env).reshape(-1, 3)

@@ -241,7 +241,7 @@ def test_bit_identical_when_every_episode_draws_its_own_path_length_and_obstacle
 def test_bit_identical_with_the_general_tracking_observation_on_sampled_paths():
     # The any-path trackers' observation (look-ahead window, path velocity, previous action; base and
     # end-effector frames) on the any_path_v1 distribution: paths of different shapes and lengths per env.
-    terms = ["joint_pos", "joint_vel", "joint_vel_ref", "target_delta", "path_window", "path_window_ee",
+    terms = ["joint_pos", "joint_vel", "joint_pos_sincos", "joint_vel_ref", "target_delta", "path_window", "path_window_ee",
              "path_velocity", "path_velocity_ee", "prev_action"]
     config = {"controller": "mujoco", "robot": "ur5", "control_mode": "velocity", "observation_terms": terms,
               "path": {"kind": "sampler", "sampler": "lines_v1"}, "max_episode_steps": 12}

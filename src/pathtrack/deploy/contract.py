@@ -18,6 +18,7 @@ FORMAT = "pathtrack-policy-contract/1"
 TERM_DOCS: dict[str, tuple[str, bool, str]] = {
     "joint_pos": ("rad", False, "measured joint angles q, in the order of `joints`"),
     "joint_vel": ("rad/s", False, "measured joint velocities dq"),
+    "joint_pos_sincos": ("1", False, "[sin q, cos q] of the measured joint angles: all the sines, then all the cosines"),
     "ee_pos": ("m", True, "end point p in the base frame (x, y[, z])"),
     "target_pos": ("m", True, "the path point p* the next reward is judged against, P*[tau(t+1, n)], base frame"),
     "target_delta": ("m", True, "p* - p: from the end point to the path point P*[tau(t+1, n)], base frame"),

@@ -27,6 +27,16 @@ def joint_vel(env: PathTrackingEnv) -> np.ndarray:
     return env.joint_velocities()
 
 
+def sin_cos(q: np.ndarray) -> np.ndarray:
+    """[sin q, cos q] along the last axis: angles 2 pi apart look the same, as they are to the arm's kinematics
+    and gravity, and an angle never seen in training (a wrist at -5.1 rad) reads as one that was (1.2 rad)."""
+    return np.concatenate([np.sin(q), np.cos(q)], axis=-1)
+
+
+def joint_pos_sincos(env: PathTrackingEnv) -> np.ndarray:
+    return sin_cos(env.joint_positions())
+
+
 def ee_pos(env: PathTrackingEnv) -> np.ndarray:
     return env.config.target_scale * env.end_point()
 
@@ -125,6 +135,7 @@ TERMS: dict[str, tuple[TermFn, Callable[[int, int], int]]] = {
     # name: (function, size given (dof, task_dim))
     "joint_pos": (joint_pos, lambda dof, d: dof),
     "joint_vel": (joint_vel, lambda dof, d: dof),
+    "joint_pos_sincos": (joint_pos_sincos, lambda dof, d: 2 * dof),
     "ee_pos": (ee_pos, lambda dof, d: d),
     "target_pos": (target_pos, lambda dof, d: d),
     "target_delta": (target_delta, lambda dof, d: d),

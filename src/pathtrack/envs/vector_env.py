@@ -64,7 +64,7 @@ INFO_KEYS = (
 
 #: The observation terms :meth:`PathTrackingVectorEnv._observations` computes on (N, ...) rows.
 BATCHED_OBSERVATION_TERMS = (
-    "joint_pos", "joint_vel", "ee_pos", "target_pos", "target_delta", "joint_pos_ref", "joint_vel_ref",
+    "joint_pos", "joint_vel", "joint_pos_sincos", "ee_pos", "target_pos", "target_delta", "joint_pos_ref", "joint_vel_ref",
     "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action",
 )
 
@@ -311,6 +311,8 @@ class PathTrackingVectorEnv(VectorEnv):
                 parts.append(self.physics.qpos[:, self._qpos_adr])
             elif term == "joint_vel":
                 parts.append(self.physics.qvel[:, self._dof_adr])
+            elif term == "joint_pos_sincos":
+                parts.append(observations.sin_cos(self.physics.qpos[:, self._qpos_adr]))
             elif term == "ee_pos":
                 parts.append(scale * position)
             elif term == "target_pos":
