@@ -11,6 +11,10 @@ measurements, both on the paper's own path for the arm (``default_path``):
    1st-99th percentile envelope of those it needs on ``--paths`` draws of the training distribution
    (seeds 20 000 000 + i, neither training's nor validation's). A path whose IK joint motion leaves
    that envelope asks the policy for states it was never trained in.
+3. *The policy's own states*: the same, with the tracker's joint states in place of the IK's (a
+   position-only task leaves the UR5 three redundant joints, so the policy may take other joint
+   paths than the IK): its envelope on the same draws against its states on the paper's path, and
+   the step it first leaves that envelope beside the step its error first exceeds 2 cm.
 """
 
 from __future__ import annotations
@@ -41,18 +45,28 @@ def retimed(path: DesiredPath, points: np.ndarray, timing: str, speed: float, co
                        obstacles=path.obstacles)
 
 
-def joint_motion(env, tracker, path: DesiredPath) -> np.ndarray:
-    """Joint positions (T + 1, dof) of one deterministic episode."""
-    obs, _ = env.reset(seed=0, options={"path": path})
+def joint_motion(env, tracker, path: DesiredPath) -> tuple[np.ndarray, np.ndarray]:
+    """Joint positions (T + 1, dof) of one deterministic episode and its tracking errors (T + 1,), m."""
+    obs, info = env.reset(seed=0, options={"path": path})
     tracker.reset(env)
     base = env.unwrapped
-    q = [base.joint_positions().copy()]
+    q, errors = [base.joint_positions().copy()], [np.linalg.norm(info["ee_pos"] - info["target_pos"])]
     done = False
     while not done:
-        obs, _, terminated, truncated, _ = env.step(tracker.act(obs, env))
+        obs, _, terminated, truncated, info = env.step(tracker.act(obs, env))
         done = terminated or truncated
         q.append(base.joint_positions().copy())
-    return np.array(q)
+        errors.append(np.linalg.norm(info["ee_pos"] - info["target_pos"]))
+    return np.array(q), np.array(errors)
+
+
+def envelope_table(label: str, low, high, q_path) -> list[tuple[str, list[str]]]:
+    return [(f"{label}: training draws 1st-99th pct (rad)", [f"{a:.2f}..{b:.2f}" for a, b in zip(low, high)]),
+            (f"{label}: paper path min..max (rad)", [f"{a:.2f}..{b:.2f}" for a, b in zip(q_path.min(0), q_path.max(0))])]
+
+
+def steps_outside(low, high, q_path) -> np.ndarray:
+    return (np.maximum(low - q_path, 0) + np.maximum(q_path - high, 0)).sum(axis=1) > 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -91,40 +105,53 @@ def main(argv: list[str] | None = None) -> int:
               f"| {1e3 * ik['mean_tracking_error']:.1f} / {1e3 * ik['final_distance']:.1f} |")
 
     draw_env = PathTrackingEnv(config.model_copy(update={"reset_noise": 0.0}), path_source=make_path_distribution(args.distribution))
-    positions, speeds = [], []
+    positions, speeds, policy_positions = [], [], []
     for i in range(args.paths):
         draw_env.reset(seed=COVERAGE_SEED + i)
-        q = joint_motion(env, JacobianIKTracker(), draw_env.path)
+        q, _ = joint_motion(env, JacobianIKTracker(), draw_env.path)
         positions.append(q)
         speeds.append(np.abs(np.diff(q, axis=0)) / dt)
-    positions, speeds = np.concatenate(positions), np.concatenate(speeds)
+        policy_positions.append(joint_motion(env, ActorTracker(tracker.actor), draw_env.path)[0])
+    positions, speeds, policy_positions = map(np.concatenate, (positions, speeds, policy_positions))
     low, high = np.percentile(positions, 1, axis=0), np.percentile(positions, 99, axis=0)
     speed_99 = np.percentile(speeds, 99, axis=0)
-    q_paper = joint_motion(env, JacobianIKTracker(), paper)
+    q_paper, _ = joint_motion(env, JacobianIKTracker(), paper)
     v_paper = np.abs(np.diff(q_paper, axis=0)) / dt
-    outside = (np.maximum(low - q_paper, 0) + np.maximum(q_paper - high, 0)).sum(axis=1)
+    outside = steps_outside(low, high, q_paper)
     too_fast = (v_paper > speed_99).any(axis=1)
-    first_out = int(np.argmax(outside > 0)) if (outside > 0).any() else None
+    first_out = int(np.argmax(outside)) if outside.any() else None
+    p_low, p_high = np.percentile(policy_positions, 1, axis=0), np.percentile(policy_positions, 99, axis=0)
+    q_policy, policy_errors = joint_motion(env, ActorTracker(tracker.actor), paper)
+    policy_outside = steps_outside(p_low, p_high, q_policy)
+    policy_first_out = int(np.argmax(policy_outside)) if policy_outside.any() else None
+    lost = policy_errors > 0.02
+    first_lost = int(np.argmax(lost)) if lost.any() else None
     out["coverage"] = {
         "training_joint_p01": low.tolist(), "training_joint_p99": high.tolist(), "training_speed_p99": speed_99.tolist(),
         "path_joint_min": q_paper.min(0).tolist(), "path_joint_max": q_paper.max(0).tolist(),
         "path_speed_max": v_paper.max(0).tolist(), "first_step_outside": first_out,
-        "steps_outside": int((outside > 0).sum()), "steps_faster_than_p99": int(too_fast.sum()), "steps": len(v_paper),
+        "steps_outside": int(outside.sum()), "steps_faster_than_p99": int(too_fast.sum()), "steps": len(v_paper),
+        "policy_training_joint_p01": p_low.tolist(), "policy_training_joint_p99": p_high.tolist(),
+        "policy_path_joint_min": q_policy.min(0).tolist(), "policy_path_joint_max": q_policy.max(0).tolist(),
+        "policy_first_step_outside": policy_first_out, "policy_steps_outside": int(policy_outside.sum()),
+        "policy_first_step_over_2cm": first_lost,
     }
     np.set_printoptions(precision=2, suppress=True)
     print(f"\n## Joint states: Jacobian IK on the paper's path against {args.paths} draws of {args.distribution} "
           f"(seeds {COVERAGE_SEED}+i, from home)\n")
     print("| | " + " | ".join(f"joint {j + 1}" for j in range(len(low))) + " |")
     print("|---|" + "---:|" * len(low))
-    rows = [("training 1st-99th pct (rad)", [f"{a:.2f}..{b:.2f}" for a, b in zip(low, high)]),
-            ("paper path min..max (rad)", [f"{a:.2f}..{b:.2f}" for a, b in zip(q_paper.min(0), q_paper.max(0))]),
-            ("training speed 99th pct (rad/s)", [f"{v:.2f}" for v in speed_99]),
-            ("paper path max speed (rad/s)", [f"{v:.2f}" for v in v_paper.max(0)])]
+    rows = envelope_table("IK", low, high, q_paper) + [
+        ("IK: training speed 99th pct (rad/s)", [f"{v:.2f}" for v in speed_99]),
+        ("IK: paper path max speed (rad/s)", [f"{v:.2f}" for v in v_paper.max(0)]),
+    ] + envelope_table("policy", p_low, p_high, q_policy)
     for label, cells in rows:
         print(f"| {label} | " + " | ".join(cells) + " |")
     print(f"\nThe paper's path leaves the training envelope at step {first_out} and is outside it for "
           f"{out['coverage']['steps_outside']} of {len(q_paper)} states; {int(too_fast.sum())} of {len(v_paper)} steps "
           "ask a joint for more speed than 99 % of training steps do.")
+    print(f"The policy's own joint states leave its envelope at step {policy_first_out} ({int(policy_outside.sum())} of "
+          f"{len(q_policy)} states outside); its error first exceeds 2 cm at step {first_lost}.")
     if args.json:
         from pathtrack.storage import write_json
 
