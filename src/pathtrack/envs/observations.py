@@ -29,7 +29,7 @@ def joint_vel(env: PathTrackingEnv) -> np.ndarray:
 
 def sin_cos(q: np.ndarray) -> np.ndarray:
     """[sin q, cos q] along the last axis: angles 2 pi apart look the same, as they are to the arm's kinematics
-    and gravity, and an angle never seen in training (a wrist at -5.1 rad) reads as one that was (1.2 rad)."""
+    and gravity, and every input stays in [-1, 1] however far a joint turns (a wrist at -5.1 rad reads as 1.2 rad)."""
     return np.concatenate([np.sin(q), np.cos(q)], axis=-1)
 
 
