@@ -65,8 +65,17 @@ def envelope_table(label: str, low, high, q_path) -> list[tuple[str, list[str]]]
             (f"{label}: paper path min..max (rad)", [f"{a:.2f}..{b:.2f}" for a, b in zip(q_path.min(0), q_path.max(0))])]
 
 
+def envelope(positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 1st and 99th percentiles of joint positions (N, dof), per joint."""
+    return np.percentile(positions, 1, axis=0), np.percentile(positions, 99, axis=0)
+
+
 def steps_outside(low, high, q_path) -> np.ndarray:
     return (np.maximum(low - q_path, 0) + np.maximum(q_path - high, 0)).sum(axis=1) > 0
+
+
+def first_step(mask: np.ndarray) -> int | None:
+    return int(np.argmax(mask)) if mask.any() else None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,19 +122,18 @@ def main(argv: list[str] | None = None) -> int:
         speeds.append(np.abs(np.diff(q, axis=0)) / dt)
         policy_positions.append(joint_motion(env, ActorTracker(tracker.actor), draw_env.path)[0])
     positions, speeds, policy_positions = map(np.concatenate, (positions, speeds, policy_positions))
-    low, high = np.percentile(positions, 1, axis=0), np.percentile(positions, 99, axis=0)
+    low, high = envelope(positions)
     speed_99 = np.percentile(speeds, 99, axis=0)
     q_paper, _ = joint_motion(env, JacobianIKTracker(), paper)
     v_paper = np.abs(np.diff(q_paper, axis=0)) / dt
     outside = steps_outside(low, high, q_paper)
     too_fast = (v_paper > speed_99).any(axis=1)
-    first_out = int(np.argmax(outside)) if outside.any() else None
-    p_low, p_high = np.percentile(policy_positions, 1, axis=0), np.percentile(policy_positions, 99, axis=0)
+    first_out = first_step(outside)
+    p_low, p_high = envelope(policy_positions)
     q_policy, policy_errors = joint_motion(env, ActorTracker(tracker.actor), paper)
     policy_outside = steps_outside(p_low, p_high, q_policy)
-    policy_first_out = int(np.argmax(policy_outside)) if policy_outside.any() else None
-    lost = policy_errors > 0.02
-    first_lost = int(np.argmax(lost)) if lost.any() else None
+    policy_first_out = first_step(policy_outside)
+    first_lost = first_step(policy_errors > 0.02)
     out["coverage"] = {
         "training_joint_p01": low.tolist(), "training_joint_p99": high.tolist(), "training_speed_p99": speed_99.tolist(),
         "path_joint_min": q_paper.min(0).tolist(), "path_joint_max": q_paper.max(0).tolist(),

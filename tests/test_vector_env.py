@@ -67,7 +67,7 @@ BIT_IDENTITY_CASES = [
          "max_episode_steps": 15},
         id="ur5-velocity-log-distance",
     ),
-    pytest.param(  # ur5_any_path_loglin's reward: epsilon and the linear weight passed on
+    pytest.param(  # the log_linear_distance reward: epsilon and the linear weight passed on
         {"robot": "ur5", "control_mode": "velocity", "reward": "log_linear_distance", "reward_log_epsilon": 0.002,
          "reward_linear_weight": 7.0, "max_episode_steps": 15},
         id="ur5-velocity-log-linear-distance",
