@@ -80,6 +80,24 @@ def test_any_path_v2_adds_long_paper_like_rrt_paths_and_keeps_v1_draws():
     assert all(sampler.timings == TIMINGS for _, sampler in v1.components.values())
 
 
+def test_any_path_v4_weights_rrt_paths_up_and_v5_adds_the_long_ones():
+    v1, v4, v5 = (make_path_distribution(f"any_path_v{k}") for k in (1, 4, 5))
+    weights = {k: {name: w for name, (w, _) in d.components.items()} for k, d in ((1, v1), (4, v4), (5, v5))}
+    assert weights[4] == {**weights[1], "rrt": 2.0}  # the same shapes, only RRT more likely
+    assert v4._weights[list(v4.components).index("rrt")] == pytest.approx(2.0 / 11.0)  # of 11.0; v1: 0.5 of 9.5
+    assert weights[5] == {**weights[4], "rrt_long": 1.0}
+    long_rrt = v5.components["rrt_long"][1]
+    assert (long_rrt.length, long_rrt.speed) == ((0.5, 1.1), (0.1, 0.22))  # v2's long RRT paths
+    # Each shape's own sampler is v1's, so a path drawn from one component is v1's path.
+    for shape in ("rrt", "spline"):
+        drawn = []
+        for dist in (v1, v4):
+            env = _env("ur5", source=MixtureSampler({shape: (1.0, dist.components[shape][1])}))
+            env.reset(seed=3)
+            drawn.append(env.path.points)
+        np.testing.assert_array_equal(drawn[0], drawn[1])
+
+
 @pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
 def test_joint_sweeps_trace_forward_kinematics_and_are_followable(robot):
     v2, v3 = make_path_distribution("any_path_v2"), make_path_distribution("any_path_v3")

@@ -27,13 +27,15 @@ ANY_PATH_V1_WEIGHTS = {
 }
 
 
+def _shape_mixture(weights: dict[str, float], curriculum_episodes: int) -> MixtureSampler:
+    """One sampler per shape (RRT through OMPL, the rest analytic) at v1's lengths and speeds, mixed by ``weights``."""
+    components = {shape: (weight, RRTSampler() if shape == "rrt" else ShapeSampler(shape)) for shape, weight in weights.items()}
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
+
 def any_path_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Every shape, lengths 0.1-0.5 m (RRT 0.25-0.5 m), peak speeds 0.05-0.3 m/s (RRT up to 0.15 m/s)."""
-    components = {}
-    for shape, weight in ANY_PATH_V1_WEIGHTS.items():
-        sampler = RRTSampler() if shape == "rrt" else ShapeSampler(shape)
-        components[shape] = (weight, sampler)
-    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+    return _shape_mixture(ANY_PATH_V1_WEIGHTS, curriculum_episodes)
 
 
 #: ``any_path_v2``: v1's shapes and weights plus long RRT paths like the paper's (0.5-1.1 m, 0.1-0.22 m/s,
@@ -69,6 +71,27 @@ def any_path_v3(curriculum_episodes: int = 0) -> MixtureSampler:
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
+#: ``any_path_v4``: v1 with RRT paths weighted as lines and splines (2.0 of 11.0 instead of 0.5 of 9.5): the
+#: paper's own desired paths are planned by RRT, so a planner's paths are what users bring most.
+ANY_PATH_V4_WEIGHTS = {**ANY_PATH_V1_WEIGHTS, "rrt": 2.0}
+
+
+def any_path_v4(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v1``'s shapes, lengths and speeds with RRT paths four times as likely (weight 2.0)."""
+    return _shape_mixture(ANY_PATH_V4_WEIGHTS, curriculum_episodes)
+
+
+#: ``any_path_v5``: v4 plus v2's long RRT paths like the paper's (0.5-1.1 m, 0.1-0.22 m/s, half from a flying start).
+def any_path_v5(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v4`` plus ``rrt_long`` (as in ``any_path_v2``, weight 1.0)."""
+    components = dict(any_path_v4().components)
+    components["rrt_long"] = (
+        ANY_PATH_V2_EXTRA["rrt_long"],
+        RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.22), timings=("cruise", "flying_start")),
+    )
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -78,6 +101,8 @@ PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v1": any_path_v1,
     "any_path_v2": any_path_v2,
     "any_path_v3": any_path_v3,
+    "any_path_v4": any_path_v4,
+    "any_path_v5": any_path_v5,
     "lines_v1": lines_v1,
 }
 
