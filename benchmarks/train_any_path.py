@@ -11,6 +11,13 @@ step does ``--gradient-steps`` updates (default N: one update per environment st
 directly under a *wall-clock* budget, with a curriculum and a larger validation set: every ``--eval-every`` steps the deterministic actor is scored on a fixed validation set
 drawn from the *training* distribution (seeds 10_000_000 + i; never the held-out suite), the best
 actor is kept (``best_actor.npz``), and ``curve.csv`` records the progress.
+
+``--init-from RUN`` continues a finished run's SAC (its ``model.zip``: actor, critics, optimiser state and
+step count) on this run's configuration and distribution, for another ``--steps`` / ``--minutes``. The replay
+buffer is not saved with a run, so the first ``--refill-steps`` transitions come from the loaded policy with
+no updates; the curriculum is off (the loaded run has finished its own). Step counts in ``curve.csv`` continue
+the loaded run's, and ``summary.json`` names the run it continued and that run's wall time, so the total
+training a tracker cost is on record.
 """
 
 from __future__ import annotations
@@ -49,6 +56,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--num-envs", type=int, default=1, help="environments stepped together (batched physics)")
     ap.add_argument("--gradient-steps", type=int, default=None, help="updates per vector step (default: num-envs)")
     ap.add_argument("--physics-threads", type=int, default=1, help="threads of the batched physics")
+    ap.add_argument("--init-from", metavar="RUN", help="continue this run's model.zip (a train_any_path.py run directory)")
+    ap.add_argument("--refill-steps", type=int, default=10_000,
+                    help="with --init-from: transitions collected by the loaded policy before updates resume")
     ap.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
                     help="config overrides, e.g. 'env.observation_terms=[joint_pos,joint_vel,target_delta]' (an ablation)")
     args = ap.parse_args(argv)
@@ -78,10 +88,15 @@ def main(argv: list[str] | None = None) -> None:
     # Validation paths: the training distribution at seeds no training episode uses, from the home pose.
     eval_env = benchmark_env(config.env)
     val_paths = validation_paths(config.env, args.distribution, args.validation_paths)
-    model = FastSAC.from_config(config.sac, env, seed=config.train.seed)
+    if args.init_from:
+        model, previous = continued_model(Path(args.init_from), env, args.refill_steps, ap.error)
+        args.curriculum_steps = 0
+    else:
+        model, previous = FastSAC.from_config(config.sac, env, seed=config.train.seed), None
+    first_step = model.num_timesteps
     began = time.perf_counter()
     deadline = began + 60.0 * args.minutes
-    rows, best, next_eval = [], None, args.eval_every
+    rows, best, next_eval = [], None, first_step + args.eval_every
 
     def callback(steps: int) -> bool:
         nonlocal best, next_eval
@@ -108,7 +123,7 @@ def main(argv: list[str] | None = None) -> None:
                 return False
         return True
 
-    model.learn(env, args.steps, callback=callback)
+    model.learn(env, first_step + args.steps, callback=callback)
     actor_from_model(model).save(out / "final_actor.npz")
     model.save(out / "model.zip")
     stats: dict[str, dict] = {}
@@ -121,7 +136,29 @@ def main(argv: list[str] | None = None) -> None:
     write_json(out / "summary.json", {"steps": model.num_timesteps, "wall_time_s": time.perf_counter() - began,
                                       "best_median_error": best, "sampler_stats": stats, "num_envs": args.num_envs,
                                       "gradient_steps": config.sac.gradient_steps,
-                                      "distribution": args.distribution, "curriculum_steps": args.curriculum_steps})
+                                      "distribution": args.distribution, "curriculum_steps": args.curriculum_steps,
+                                      "continued_from": previous})
+
+
+def continued_model(run: Path, env, refill_steps: int, error) -> tuple[FastSAC, dict]:
+    """The SAC of ``run`` (``model.zip``) ready to continue on ``env``: dimensions checked, updates held back for
+    ``refill_steps`` transitions of the loaded policy (the replay buffer starts empty)."""
+    file = run / "model.zip" if run.is_dir() else run
+    if not FastSAC.is_fast_model(file):
+        error(f"--init-from {run}: no fast-SAC model.zip there (give a train_any_path.py run directory)")
+    model = FastSAC.load(file)
+    obs_dim, act_dim = env.observation_space.shape[-1], env.action_space.shape[-1]
+    if (model.obs_dim, model.act_dim) != (obs_dim, act_dim):
+        error(f"--init-from {run}: its model observes {model.obs_dim} and acts in {model.act_dim} dimensions, this "
+              f"configuration {obs_dim} and {act_dim}; continue a run with the observation terms and arm it was trained with")
+    if refill_steps < model.hyper["batch_size"]:
+        error(f"--refill-steps must be at least the batch size ({model.hyper['batch_size']}), got {refill_steps}")
+    model.hyper["learning_starts"] = model.num_timesteps + refill_steps
+    model.hyper["warmup_actions"] = "policy"
+    summary = run / "summary.json" if run.is_dir() else run.parent / "summary.json"
+    earlier = json.loads(summary.read_text()) if summary.is_file() else {}
+    return model, {"run": str(run), "steps": model.num_timesteps, "wall_time_s": earlier.get("wall_time_s"),
+                   "distribution": earlier.get("distribution"), "continued_from": earlier.get("continued_from")}
 
 
 if __name__ == "__main__":

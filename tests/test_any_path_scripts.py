@@ -34,6 +34,41 @@ def test_train_any_path_writes_a_run_that_validation_scores(tmp_path, capsys):
     assert "| " + str(run) in capsys.readouterr().out
 
 
+def test_train_any_path_continues_a_run_after_refilling_its_replay(tmp_path, capsys):
+    import zipfile
+
+    tiny = ["--num-envs", "2", "--validation-paths", "2", "sac.learning_starts=60", "sac.batch_size=16",
+            "sac.buffer_size=1000", "sac.hidden_sizes=[16,16]"]
+    first, second = tmp_path / "first", tmp_path / "second"
+    script = load_script("train_any_path")
+    script.main(["--config", "ur5_any_path", "--out", str(first), "--steps", "120", "--eval-every", "120", *tiny])
+    script.main(["--config", "ur5_any_path", "--out", str(second), "--steps", "120", "--eval-every", "60",
+                 "--distribution", "any_path_v4", "--init-from", str(first), "--refill-steps", "64", *tiny])
+
+    def counters(run):
+        with zipfile.ZipFile(run / "model.zip") as zf:
+            meta = json.loads(zf.read("fast_sac.json"))
+        return meta["num_timesteps"], meta["n_updates"]
+
+    (steps0, updates0), (steps1, updates1) = counters(first), counters(second)
+    assert (steps0, steps1) == (120, 240)
+    # No update until 64 transitions refill the empty replay: vector steps at 186, 188, ..., 240 do 2 each.
+    assert updates1 - updates0 == 2 * len(range(186, 241, 2))
+    with open(second / "curve.csv") as fh:
+        assert [int(r["steps"]) for r in csv.DictReader(fh)] == [180, 240]  # the loaded run's count continues
+    summary = json.loads((second / "summary.json").read_text())
+    assert summary["continued_from"]["steps"] == 120 and summary["continued_from"]["distribution"] == "any_path_v1"
+    assert summary["distribution"] == "any_path_v4" and summary["curriculum_steps"] == 0
+    # A run whose observation differs cannot be continued: named, exit status 2, nothing trained.
+    with pytest.raises(SystemExit) as stop:
+        script.main(["--config", "ur5_any_path_sincos", "--out", str(tmp_path / "third"), "--steps", "60",
+                     "--init-from", str(first), *tiny])
+    assert stop.value.code == 2 and "observes" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:
+        script.main(["--out", str(tmp_path / "fourth"), "--init-from", str(tmp_path / "nowhere"), *tiny])
+    assert stop.value.code == 2 and "model.zip" in capsys.readouterr().err
+
+
 def test_train_any_path_names_a_bad_override(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
         load_script("train_any_path").main(["--out", str(tmp_path / "run"), "sac.no_such_field=1"])
