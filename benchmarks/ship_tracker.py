@@ -40,8 +40,9 @@ def main() -> None:
         "robot": result["robot"],
         "summary": result["summary"],
         "per_path": result["per_path"],
-        "training": {k: training.get(k) for k in (
-            "steps", "wall_time_s", "distribution", "curriculum_steps", "num_envs", "gradient_steps")},
+        "training": {**{k: training.get(k) for k in (
+            "steps", "wall_time_s", "distribution", "curriculum_steps", "num_envs", "gradient_steps", "continued_from")},
+            "total_wall_time_s": total_wall_time(training)},
         "command": f"pathtrack benchmark {args.name} --suite {args.suite}",
     }
     write_json(staging / "benchmark.json", shipped)
@@ -52,6 +53,17 @@ def main() -> None:
         (target / name).chmod(0o644)
     print(result["table"])
     print(f"shipped to {target}")
+
+
+def total_wall_time(summary: dict) -> float | None:
+    """Training time of the run and of every run it continued (``train_any_path.py --init-from``), in s."""
+    total, leg = 0.0, summary
+    while leg:
+        if leg.get("wall_time_s") is None:
+            return None
+        total += leg["wall_time_s"]
+        leg = leg.get("continued_from")
+    return total if summary else None
 
 
 if __name__ == "__main__":

@@ -102,3 +102,11 @@ def test_coverage_script_retimes_the_papers_path_and_measures_the_joint_envelope
     with pytest.raises(SystemExit) as stop:
         load_script("any_path_coverage").main(["ur5_any_path", "--distribution", "no_such_mix"])
     assert stop.value.code == 2
+
+
+def test_shipped_training_time_adds_every_run_continued():
+    total = load_script("ship_tracker").total_wall_time
+    chain = {"wall_time_s": 3600.0, "continued_from": {"wall_time_s": 1800.0, "continued_from": None}}
+    assert total(chain) == 5400.0 and total({"wall_time_s": 60.0}) == 60.0
+    assert total({}) is None  # no summary: unknown, not zero
+    assert total({"wall_time_s": 60.0, "continued_from": {"steps": 10}}) is None  # a leg without its time
