@@ -210,3 +210,69 @@ def test_a_config_names_the_distribution_and_the_scene_gets_obstacle_slots():
         names.add(env.path.name.split("_")[0])
         assert len(env.path.obstacles) <= 3
     assert len(names) >= 3
+
+
+def test_arm_obstacle_clearance_matches_mujoco_geom_distance():
+    import mujoco
+
+    from pathtrack.paths.distributions.feasibility import arm_obstacle_clearance
+    from pathtrack.paths.obstacles import Obstacle
+
+    env = _env("ur5")
+    env.reset(seed=0)
+    model, data, q = env.model, env.data, env.joint_positions()
+    tube = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "upper_arm_tube")  # a capsule
+    axis = data.geom_xmat[tube].reshape(3, 3)[:, 2]
+    side = np.cross(axis, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    for gap in (0.08, 0.01, -0.02):  # clear, close, overlapping
+        centre = data.geom_xpos[tube] + (model.geom_size[tube, 0] + 0.03 + gap) * side
+        sphere = Obstacle(shape="sphere", center=tuple(centre), size=(0.03,), name="probe")
+        (ours,) = arm_obstacle_clearance(env.kinematics, q[None, :], [sphere])
+        env.obstacle_slots.place([sphere])
+        mujoco.mj_forward(model, data)
+        slot = env.obstacle_slots.geom_ids[0]
+        robot = np.flatnonzero(model.geom_contype & 1)
+        truth = min(mujoco.mj_geomDistance(model, data, int(g), int(slot), 1.0, None) for g in robot)
+        # Beside the tube's middle the capsule is the nearest geom, measured exactly; never above MuJoCo's distance.
+        assert ours == pytest.approx(gap, abs=1e-9) and ours == pytest.approx(truth, abs=1e-6)
+    # Over a walk the nearest approach counts: a probe beside the tube once the base has turned by 1.5 rad.
+    turned = q + np.eye(len(q))[0] * 1.5
+    env.kinematics.position(turned)
+    k_data = env.kinematics.data
+    k_side = np.cross(k_data.geom_xmat[tube].reshape(3, 3)[:, 2], [0.0, 0.0, 1.0])
+    k_side /= np.linalg.norm(k_side)
+    probe = Obstacle(shape="sphere", center=tuple(k_data.geom_xpos[tube] + (model.geom_size[tube, 0] + 0.04) * k_side),
+                     size=(0.03,), name="probe")
+    assert arm_obstacle_clearance(env.kinematics, q[None, :], [probe])[0] > 0.05
+    both = arm_obstacle_clearance(env.kinematics, np.stack([q, turned]), [probe, far := Obstacle(
+        shape="sphere", center=(0.0, 0.0, 3.0), size=(0.05,), name="far")])
+    assert both[0] == pytest.approx(0.01, abs=1e-9) and both[1] > 1.5  # one clearance per obstacle
+
+
+def test_any_path_v6_keeps_v4s_rrt_paths_and_only_obstacles_the_arm_clears():
+    from pathtrack.baselines import JacobianIKTracker
+    from pathtrack.evaluation import run_episode
+    from pathtrack.paths.distributions import ik_walk
+    from pathtrack.paths.distributions.feasibility import arm_obstacle_clearance
+    from pathtrack.paths.distributions.registry import ARM_CLEAR_MARGIN
+
+    drawn = {}
+    for name in ("any_path_v4", "any_path_v6"):
+        rrt = make_path_distribution(name).components["rrt"][1]
+        env = _env("ur5", source=MixtureSampler({"rrt": (1.0, rrt)}))
+        env.reset(seed=1)  # a seed whose v4 scene has a link pass through its obstacles
+        path = env.path
+        walk = ik_walk(env.kinematics, path.points, env.joint_positions(), env.control_dt)
+        clearance = arm_obstacle_clearance(env.kinematics, walk.joint_path, path.obstacles)
+        episode = run_episode(env, JacobianIKTracker(), seed=1, options={"path": path}).metrics()
+        drawn[name] = (path, clearance, episode, rrt.stats.obstacles_removed)
+    v4_path, v4_clearance, v4_ik, _ = drawn["any_path_v4"]
+    v6_path, v6_clearance, v6_ik, removed = drawn["any_path_v6"]
+    np.testing.assert_array_equal(v4_path.points, v6_path.points)  # the same end-point path
+    assert v4_path.obstacles and (v4_clearance < ARM_CLEAR_MARGIN).any()
+    assert v4_ik["contact_steps"] > 0 and v4_ik["mean_tracking_error"] > 0.005  # even the IK is pushed off the path
+    assert removed == int((v4_clearance < ARM_CLEAR_MARGIN).sum())
+    assert set(v6_path.obstacles) == {o for o, c in zip(v4_path.obstacles, v4_clearance) if c >= ARM_CLEAR_MARGIN}
+    assert (v6_clearance >= ARM_CLEAR_MARGIN).all()
+    assert v6_ik["contact_steps"] == 0 and v6_ik["mean_tracking_error"] < 0.002

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from pathtrack.robots.kinematics import damped_least_squares
@@ -81,3 +82,39 @@ def ik_walk(kinematics, points: np.ndarray, q_start: np.ndarray, control_dt: flo
         q = q_new
         walked.append(q.copy())
     return Feasibility(True, "", np.array(walked))
+
+
+_CAPSULE, _CYLINDER, _SPHERE = (int(mujoco.mjtGeom.mjGEOM_CAPSULE), int(mujoco.mjtGeom.mjGEOM_CYLINDER),
+                                int(mujoco.mjtGeom.mjGEOM_SPHERE))
+
+
+def arm_obstacle_clearance(kinematics, joint_path: np.ndarray, obstacles) -> np.ndarray:
+    """For each of ``obstacles``, the smallest distance (m) to the arm's collision geoms over ``joint_path`` (k, dof).
+
+    An end-point planner keeps the *point* clear of the obstacles; the arm's links sweep the scene
+    too, and a path whose IK walk drives a link into an obstacle cannot be followed without
+    touching it. Capsules and cylinders are measured as segments with a radius (a cylinder as its
+    capsule: never farther than the truth), spheres exactly, any other geom and every box obstacle
+    by its bounding sphere, so each clearance is a lower bound. Negative: a walk configuration overlaps.
+    """
+    if not len(obstacles):
+        return np.zeros(0)
+    model, data = kinematics.model, kinematics.data
+    geoms = np.flatnonzero(model.geom_contype & 1)  # the robot's geoms (obstacles are contype 0)
+    kinds = model.geom_type[geoms]
+    segment = np.isin(kinds, (_CAPSULE, _CYLINDER))
+    half = np.where(segment, model.geom_size[geoms, 1], 0.0)
+    radius = np.where(segment | (kinds == _SPHERE), model.geom_size[geoms, 0], model.geom_rbound[geoms])
+    centres = np.array([o.center for o in obstacles], dtype=float)
+    obstacle_radius = np.array([o.size[0] if o.shape == "sphere" else float(np.linalg.norm(o.size)) for o in obstacles])
+    nearest = np.full(len(obstacles), np.inf)
+    for q in np.asarray(joint_path, dtype=float):
+        data.qpos[kinematics.qpos_adr] = q
+        mujoco.mj_kinematics(model, data)
+        mid = data.geom_xpos[geoms]  # (g, 3)
+        axis = data.geom_xmat[geoms].reshape(-1, 3, 3)[:, :, 2]  # each geom's z axis, along which it extends
+        offset = centres[None, :, :] - mid[:, None, :]  # (g, o, 3)
+        along = np.clip(np.einsum("goi,gi->go", offset, axis), -half[:, None], half[:, None])
+        gap = np.linalg.norm(offset - along[..., None] * axis[:, None, :], axis=2) - radius[:, None] - obstacle_radius[None, :]
+        nearest = np.minimum(nearest, gap.min(axis=0))
+    return nearest

@@ -27,9 +27,11 @@ ANY_PATH_V1_WEIGHTS = {
 }
 
 
-def _shape_mixture(weights: dict[str, float], curriculum_episodes: int) -> MixtureSampler:
-    """One sampler per shape (RRT through OMPL, the rest analytic) at v1's lengths and speeds, mixed by ``weights``."""
-    components = {shape: (weight, RRTSampler() if shape == "rrt" else ShapeSampler(shape)) for shape, weight in weights.items()}
+def _shape_mixture(weights: dict[str, float], curriculum_episodes: int, arm_margin: float | None = None) -> MixtureSampler:
+    """One sampler per shape (RRT through OMPL, the rest analytic) at v1's lengths and speeds, mixed by ``weights``;
+    with ``arm_margin``, an obstacle that a link comes that close to along the path's IK walk leaves the scene."""
+    components = {shape: (weight, RRTSampler(arm_margin=arm_margin) if shape == "rrt" else ShapeSampler(shape))
+                  for shape, weight in weights.items()}
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
@@ -92,6 +94,20 @@ def any_path_v5(curriculum_episodes: int = 0) -> MixtureSampler:
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
+#: Link-obstacle clearance (m) along the IK walk that ``any_path_v6``'s obstacles keep: a tracker's joints stray
+#: from the IK's, so an obstacle that only just clears the links would still be touched.
+ARM_CLEAR_MARGIN = 0.04
+
+
+def any_path_v6(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v4`` with followable RRT scenes: the paths are v4's, but an obstacle that the arm's links (not only
+    the end point) would come within ``ARM_CLEAR_MARGIN`` of along the path's IK walk is left out of the scene
+    (:func:`~pathtrack.paths.distributions.feasibility.arm_obstacle_clearance`). In v1-v5 most RRT scenes have a
+    link pass through an obstacle the end point avoids, and the tracker is pushed off the path by contacts it
+    cannot observe."""
+    return _shape_mixture(ANY_PATH_V4_WEIGHTS, curriculum_episodes, arm_margin=ARM_CLEAR_MARGIN)
+
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -103,6 +119,7 @@ PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v3": any_path_v3,
     "any_path_v4": any_path_v4,
     "any_path_v5": any_path_v5,
+    "any_path_v6": any_path_v6,
     "lines_v1": lines_v1,
 }
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pathtrack.paths.distributions import shapes as shape_library
-from pathtrack.paths.distributions.feasibility import FeasibilityLimits, ik_walk
+from pathtrack.paths.distributions.feasibility import FeasibilityLimits, arm_obstacle_clearance, ik_walk
 from pathtrack.paths.distributions.timing import KNOWN_TIMINGS, TIMINGS, progress_profile
 from pathtrack.paths.path import DesiredPath
 from pathtrack.paths.resample import cumulative_arc_length
@@ -44,6 +44,7 @@ class SamplerStats:
 
     accepted: int = 0
     rejected: Counter = field(default_factory=Counter)
+    obstacles_removed: int = 0  # with an arm margin: obstacles left out of the scene because a link would touch them
 
     @property
     def acceptance_rate(self) -> float:
@@ -63,6 +64,7 @@ class ShapeSampler:
         hold_steps: int = 10,
         max_tries: int = 40,
         limits: FeasibilityLimits = FeasibilityLimits(),
+        arm_margin: float | None = None,
     ) -> None:
         if shape not in shape_library.SHAPES:
             raise ValueError(f"unknown path shape {shape!r}; valid: {sorted(shape_library.SHAPES)}")
@@ -79,6 +81,9 @@ class ShapeSampler:
         self.hold_steps = int(hold_steps)
         self.max_tries = int(max_tries)
         self.limits = limits
+        if arm_margin is not None and not arm_margin >= 0:
+            raise ValueError(f"{shape} sampler: arm_margin must be None (links unchecked) or >= 0 m, got {arm_margin}")
+        self.arm_margin = arm_margin  # obstacles nearer (m) a link along the IK walk are left out of the scene
         self.speed_scale = 1.0  # a curriculum lowers the top of the speed range (see MixtureSampler.set_progress)
         self.stats = SamplerStats()
 
@@ -106,6 +111,12 @@ class ShapeSampler:
         if not walk.ok:
             self.stats.rejected[walk.kind] += 1
             return None
+        if obstacles and self.arm_margin is not None:
+            # The end point's path stays as planned; an obstacle a link would have to pass through leaves the scene.
+            clearance = arm_obstacle_clearance(context.kinematics, walk.joint_path, obstacles)
+            kept = tuple(o for o, c in zip(obstacles, clearance) if c >= self.arm_margin)
+            self.stats.obstacles_removed += len(obstacles) - len(kept)
+            obstacles = kept
         self.stats.accepted += 1
         name = f"{self.shape}_{timing}_{length:.2f}m_{speed:.2f}mps"
         return DesiredPath.one_point_per_step(points, name=name, obstacles=obstacles)
