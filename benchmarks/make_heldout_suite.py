@@ -1,12 +1,19 @@
 """Generate the held-out benchmark suite (package data in src/pathtrack/paths/heldout/); run once per version.
 
     python benchmarks/make_heldout_suite.py --version v1 --paths 36
+    python benchmarks/make_heldout_suite.py --version v2 --paths 36 --arm-margin 0.04 --no-contact
 
 Each path i of an arm is drawn from its own held-out seed sequence (see
 :mod:`pathtrack.paths.heldout` for the rule that keeps it apart from training), with the held-out
 shape mix, from the arm's home pose; it is kept only if the Jacobian IK baseline tracks it with an
 average error and a final distance of at most ``--ik-max`` m (the manifest records the baseline's
 metrics and every rejected index with the reason).
+
+``v2`` is ``v1``'s paths (the same seed streams, so the same end-point paths) in followable scenes: with
+``--arm-margin`` an RRT obstacle that the arm's links come within the margin of along the path's IK walk is
+left out of the scene (as the training distribution ``any_path_v6`` does), and with ``--no-contact`` a path on
+which the Jacobian baseline touches anything is rejected. In ``v1`` one UR5 path (``026``) keeps an obstacle
+its links pass through: the baseline is in contact for 30 steps and every tracker is pushed off there.
 """
 
 from __future__ import annotations
@@ -41,12 +48,12 @@ RULE = (
 )
 
 
-def draw(arm: str, index: int, context) -> tuple[str, DesiredPath]:
+def draw(arm: str, index: int, context, arm_margin: float | None = None) -> tuple[str, DesiredPath]:
     rng = np.random.default_rng(heldout_seed_sequence(arm, index))
     shapes = list(HELDOUT_WEIGHTS)
     weights = np.array([HELDOUT_WEIGHTS[s] for s in shapes])
     shape = shapes[int(rng.choice(len(shapes), p=weights / weights.sum()))]
-    sampler = RRTSampler() if shape == "rrt" else ShapeSampler(shape)
+    sampler = RRTSampler(arm_margin=arm_margin) if shape == "rrt" else ShapeSampler(shape)
     return shape, sampler.path_for_episode(rng, context)
 
 
@@ -56,6 +63,9 @@ def main() -> None:
     ap.add_argument("--paths", type=int, default=36)
     ap.add_argument("--ik-max", type=float, default=0.005)
     ap.add_argument("--arms", nargs="*", default=["ur5", "iiwa7"])
+    ap.add_argument("--arm-margin", type=float, default=None,
+                    help="leave out RRT obstacles the IK walk's links come within this many m of (v2: 0.04)")
+    ap.add_argument("--no-contact", action="store_true", help="reject a path on which the Jacobian baseline touches anything")
     args = ap.parse_args()
     _, manifest_file = suite_files("ur5", args.version)
     manifest = json.loads(manifest_file.read_text()) if manifest_file.is_file() else {}
@@ -65,7 +75,9 @@ def main() -> None:
         "rule": RULE,
         "shape_weights": HELDOUT_WEIGHTS,
         "start": "home pose of the arm (reset_noise 0)",
-        "ik_check": {"tracker": "jacobian_ik", "max_mean_tracking_error_m": args.ik_max, "max_final_distance_m": args.ik_max},
+        "ik_check": {"tracker": "jacobian_ik", "max_mean_tracking_error_m": args.ik_max, "max_final_distance_m": args.ik_max,
+                     **({"max_contact_steps": 0} if args.no_contact else {})},
+        **({"arm_margin_m": args.arm_margin} if args.arm_margin is not None else {}),
         "arms": manifest.get("arms", {}),
     })
     for arm in args.arms:
@@ -78,7 +90,7 @@ def main() -> None:
         began = time.perf_counter()
         while len(kept) < args.paths:
             try:
-                shape, path = draw(arm, index, context)
+                shape, path = draw(arm, index, context, args.arm_margin)
             except PathSamplingError as err:
                 rejected.append({"index": index, "reason": f"sampling: {err}"[:200]})
                 index += 1
@@ -89,6 +101,8 @@ def main() -> None:
             if ik["mean_tracking_error"] > args.ik_max or ik["final_distance"] > args.ik_max:
                 rejected.append({"index": index, "reason": f"jacobian_ik: mean {ik['mean_tracking_error']:.4f} m, "
                                                            f"final {ik['final_distance']:.4f} m"})
+            elif args.no_contact and ik["contact_steps"] > 0:
+                rejected.append({"index": index, "reason": f"jacobian_ik: in contact for {ik['contact_steps']:.0f} steps"})
             else:
                 kept.append(path)
                 speed = np.linalg.norm(np.diff(path.points, axis=0), axis=1) / env.control_dt

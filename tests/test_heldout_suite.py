@@ -8,7 +8,7 @@ import pytest
 from pathtrack.envs.observations import ANY_PATH_TERMS
 from pathtrack.envs.sampled_path import SampledPathEnv
 from pathtrack.paths.distributions import make_path_distribution
-from pathtrack.paths.distributions.registry import ANY_PATH_V1_WEIGHTS
+from pathtrack.paths.distributions.registry import PATH_DISTRIBUTIONS
 from pathtrack.paths.heldout import (
     HELDOUT_ENTROPY,
     HELDOUT_WEIGHTS,
@@ -21,9 +21,10 @@ from pathtrack.paths.heldout import (
 from pathtrack.robots import Kinematics, build_model, get_robot
 
 
+@pytest.mark.parametrize("version", ["v1", "v2"])
 @pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
-def test_suite_loads_with_at_least_30_paths_from_home_each_checked_by_ik(robot):
-    suite = load_suite(robot, "v1")
+def test_suite_loads_with_at_least_30_paths_from_home_each_checked_by_ik(robot, version):
+    suite = load_suite(robot, version)
     assert len(suite.paths) >= 30 and len(suite.records) == len(suite.paths)
     spec = get_robot(robot)
     home_ee = Kinematics(build_model(spec), spec).position(spec.home)
@@ -34,7 +35,25 @@ def test_suite_loads_with_at_least_30_paths_from_home_each_checked_by_ik(robot):
         assert ik["mean_tracking_error"] <= suite.manifest["ik_check"]["max_mean_tracking_error_m"]
         assert ik["final_distance"] <= suite.manifest["ik_check"]["max_final_distance_m"]
     assert len({r["shape"] for r in suite.records}) >= 5
-    assert suite.manifest["version"] == "v1" and int(suite.manifest["entropy"]) == HELDOUT_ENTROPY
+    assert suite.manifest["version"] == version and int(suite.manifest["entropy"]) == HELDOUT_ENTROPY
+
+
+@pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
+def test_suite_v2_is_v1s_paths_in_scenes_the_arm_can_follow_without_touching(robot):
+    v1, v2 = load_suite(robot, "v1"), load_suite(robot, "v2")
+    assert v2.manifest["ik_check"]["max_contact_steps"] == 0 and v2.manifest["arm_margin_m"] == 0.04
+    assert all(r["jacobian_ik"]["contact_steps"] == 0 for r in v2.records)
+    assert any(r["jacobian_ik"]["contact_steps"] > 0 for r in v1.records)  # what v2 is for
+    first = {r["index"]: p for r, p in zip(v1.records, v1.paths)}
+    shared = [(first[r["index"]], p) for r, p in zip(v2.records, v2.paths) if r["index"] in first]
+    assert len(shared) >= 30  # the same seed streams draw the same end-point paths
+    for old, new in shared:
+        np.testing.assert_allclose(new.points, old.points, atol=1e-12)
+        assert set(new.obstacles) <= set(old.obstacles)
+    # v1 rejected some RRT draws because their obstacles pushed the baseline off; with the obstacles the links
+    # would touch left out, v2 keeps them.
+    added = [r for r in v2.records if r["index"] not in first]
+    assert added and all(r["shape"] == "rrt" for r in added)
 
 
 def test_heldout_seeds_are_outside_the_training_seed_space():
@@ -54,9 +73,11 @@ def test_heldout_seeds_are_outside_the_training_seed_space():
 
 
 def test_heldout_mix_differs_from_every_training_mix():
-    assert HELDOUT_WEIGHTS.keys() == ANY_PATH_V1_WEIGHTS.keys()
-    norm = lambda w: np.array([w[k] for k in sorted(w)]) / sum(w.values())  # noqa: E731
-    assert np.abs(norm(HELDOUT_WEIGHTS) - norm(ANY_PATH_V1_WEIGHTS)).max() > 0.05
+    for name in PATH_DISTRIBUTIONS:
+        mix = {shape: weight for shape, (weight, _) in make_path_distribution(name).components.items()}
+        keys = sorted(set(mix) | set(HELDOUT_WEIGHTS))
+        share = lambda w: np.array([w.get(k, 0.0) for k in keys]) / sum(w.values())  # noqa: E731
+        assert np.abs(share(HELDOUT_WEIGHTS) - share(mix)).max() > 0.05, name
 
 
 def test_training_draws_never_reproduce_a_heldout_path():

@@ -41,7 +41,7 @@ HELDOUT_WEIGHTS = {
     "wavy_line": 1.5,
     "rrt": 1.0,
 }
-SUITES = ("v1",)
+SUITES = ("v1", "v2")  # v2: v1's paths in followable scenes (benchmarks/make_heldout_suite.py)
 
 
 class SuiteNotFoundError(ValueError, FileNotFoundError):
