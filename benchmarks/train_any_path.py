@@ -129,8 +129,9 @@ def main(argv: list[str] | None = None) -> None:
     stats: dict[str, dict] = {}
     for source in sources:
         for name, st in source.stats.items():
-            entry = stats.setdefault(name, {"accepted": 0, "rejected": {}})
+            entry = stats.setdefault(name, {"accepted": 0, "rejected": {}, "obstacles_removed": 0})
             entry["accepted"] += st.accepted
+            entry["obstacles_removed"] += st.obstacles_removed
             for reason, count in st.rejected.items():
                 entry["rejected"][reason] = entry["rejected"].get(reason, 0) + count
     write_json(out / "summary.json", {"steps": model.num_timesteps, "wall_time_s": time.perf_counter() - began,
