@@ -32,7 +32,22 @@ def test_the_log_reward_tracker_is_shipped_with_the_config_it_was_trained_with()
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
 
 
-@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log"])
+def test_the_default_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
+    from pathtrack.pretrained import default_tracker_name
+
+    assert default_tracker_name("ur5") == "ur5_any_path_sincos" and default_tracker_name("iiwa7") == "iiwa7_any_path"
+    tracker = load_tracker("ur5_any_path_sincos")
+    config = tracker.env_config
+    assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
+    assert config.path.sampler == "any_path_v6"  # the distribution of its last leg, the saved config's
+    training = tracker.shipped_benchmark["training"]
+    assert training["distribution"] == "any_path_v6" and training["continued_from"]["distribution"] == "any_path_v1"
+    assert training["total_wall_time_s"] == pytest.approx(
+        training["wall_time_s"] + training["continued_from"]["wall_time_s"])
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+
+
+@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])

@@ -1,10 +1,12 @@
 # UR5, velocity control, one general tracker for any path: ur5_any_path_log (the same reward, distribution, network and
 # training) observing the joint angles as [sin q, cos q] (joint_pos_sincos) instead of q (session 15). At equal steps
-# both seeds are more precise on validation than the log reward's (2.2 / 2.7 against 2.8 / 4.9 mm at 160k steps), and
-# on the paper's RRT path seed 0 is at 48 mm where ur5_any_path_log is at 369. On the held-out suite seed 0 is no better
-# than ur5_any_path_log (median 2.12, p95 7.33, max 24.2 mm on one RRT path), so it is not shipped: docs/any-path.md,
-# "Session 15".
-# python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --curriculum-steps 100000 --out RUN
+# both seeds are more precise on validation than the log reward's (2.2 / 2.7 against 2.8 / 4.9 mm at 160k steps).
+# The shipped tracker of this name (the UR5 default of pathtrack track since session 16) is this config trained for
+# 60 min, then continued for 60 min on any_path_v6 (RRT paths weighted up, obstacles the links would touch left out):
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --curriculum-steps 100000 --out RUN
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --distribution any_path_v6 \
+#       --init-from RUN --validation-paths 24 --out RUN2
+# Held-out v1: median 1.24, p95 4.64, max 13.6 mm; the paper's path 24 mm (docs/any-path.md, "Session 16").
 name: ur5_any_path_sincos
 env:
   robot: ur5
