@@ -91,3 +91,11 @@ def test_benchmark_unknown_suite_exits_2(tiny_run, capsys):
     run, _ = tiny_run
     assert main(["benchmark", str(run), "--suite", "v9"]) == 2
     assert "unknown held-out suite 'v9'" in capsys.readouterr().err
+
+
+def test_track_help_names_the_default_trackers(capsys):
+    from pathtrack.pretrained import DEFAULT_TRACKER
+
+    assert main(["track", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert all(f"{name} for {robot}" in text for robot, name in DEFAULT_TRACKER.items())
