@@ -45,14 +45,16 @@ def any_path_v1(curriculum_episodes: int = 0) -> MixtureSampler:
 ANY_PATH_V2_EXTRA = {"rrt_long": 1.0}
 
 
+def _long_rrt_sampler() -> RRTSampler:
+    """Long RRT paths like the paper's: 0.5-1.1 m at peak speeds 0.1-0.22 m/s, half from a flying start."""
+    return RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.22), timings=("cruise", "flying_start"))
+
+
 def any_path_v2(curriculum_episodes: int = 0) -> MixtureSampler:
     """``any_path_v1`` plus ``rrt_long``: RRT paths 0.5-1.1 m long at peak speeds 0.1-0.22 m/s, timed ``cruise`` or
     ``flying_start`` (moving at full speed from step 0, as the paper's UR5 path does)."""
     components = dict(any_path_v1().components)
-    components["rrt_long"] = (
-        ANY_PATH_V2_EXTRA["rrt_long"],
-        RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.22), timings=("cruise", "flying_start")),
-    )
+    components["rrt_long"] = (ANY_PATH_V2_EXTRA["rrt_long"], _long_rrt_sampler())
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
@@ -87,10 +89,7 @@ def any_path_v4(curriculum_episodes: int = 0) -> MixtureSampler:
 def any_path_v5(curriculum_episodes: int = 0) -> MixtureSampler:
     """``any_path_v4`` plus ``rrt_long`` (as in ``any_path_v2``, weight 1.0)."""
     components = dict(any_path_v4().components)
-    components["rrt_long"] = (
-        ANY_PATH_V2_EXTRA["rrt_long"],
-        RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.22), timings=("cruise", "flying_start")),
-    )
+    components["rrt_long"] = (ANY_PATH_V2_EXTRA["rrt_long"], _long_rrt_sampler())
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
