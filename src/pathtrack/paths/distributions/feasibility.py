@@ -96,6 +96,8 @@ def arm_obstacle_clearance(kinematics, joint_path: np.ndarray, obstacles) -> np.
     touching it. Capsules and cylinders are measured as segments with a radius (a cylinder as its
     capsule: never farther than the truth), spheres exactly, any other geom and every box obstacle
     by its bounding sphere, so each clearance is a lower bound. Negative: a walk configuration overlaps.
+    Not :meth:`pathtrack.paths.arm_clearance.ArmClearance.clearance` (``mj_geomDistance``): that needs the
+    obstacles compiled into the model, and a sampler's obstacles reach the scene's slots only after the draw.
     """
     if not len(obstacles):
         return np.zeros(0)
