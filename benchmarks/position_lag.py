@@ -30,6 +30,7 @@ from pathtrack.config import load_run_config
 from pathtrack.envs import make_env
 from pathtrack.envs.mismatch import CONDITIONS
 from pathtrack.evaluation import run_episode
+from pathtrack.metrics import along_across_errors
 from residual_headroom import MeasuredPointResidual, ZeroResidual, _term  # the sibling script (benchmarks/ is on sys.path)
 
 
@@ -54,13 +55,8 @@ class LagResidual(ZeroResidual):
 
 def error_split(episode) -> tuple[float, float]:
     """Mean signed along-path error (m, positive ahead) and mean across-path error (m) of an episode."""
-    desired = np.asarray(episode.desired)
-    direction = np.gradient(desired, axis=0)[1:]  # the steps the metrics average over (after each control step)
-    direction /= np.linalg.norm(direction, axis=1, keepdims=True) + 1e-12  # zero once the path has ended: all across
-    error = np.asarray(episode.achieved)[1:] - desired[1:]
-    along = np.sum(error * direction, axis=1)
-    across = np.linalg.norm(error - along[:, None] * direction, axis=1)
-    return float(along.mean()), float(across.mean())
+    along, across = along_across_errors(episode.achieved, episode.desired)
+    return float(along[1:].mean()), float(across[1:].mean())  # the steps the metrics average over (after each control step)
 
 
 def main() -> None:

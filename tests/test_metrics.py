@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from pathtrack.metrics import (
+    along_across_errors,
     contact_steps,
     final_distance,
     max_tracking_error,
@@ -51,6 +52,33 @@ def test_tracking_error_shape_mismatch_is_explained():
 
 
 # ------------------------------------------------------------------ geometric path deviation
+def test_error_behind_and_beside_a_straight_path_splits_by_hand():
+    # The desired point moves +x at 1 cm a step; the arm is 3 mm behind and 4 mm to the side (+y).
+    desired = np.stack([0.01 * np.arange(5), np.zeros(5), np.zeros(5)], axis=1)
+    achieved = desired + [-0.003, 0.004, 0.0]
+    along, across = along_across_errors(achieved, desired)
+    np.testing.assert_allclose(along, -0.003, atol=1e-9)  # behind: negative, a lag
+    np.testing.assert_allclose(across, 0.004, atol=1e-9)
+    np.testing.assert_allclose(along**2 + across**2, tracking_errors(achieved, desired) ** 2, atol=1e-15)
+
+
+def test_error_split_on_a_circle_and_after_the_path_ends():
+    # Counter-clockwise on the unit circle: the direction of motion at angle t is (-sin t, cos t).
+    t = np.linspace(0.0, np.pi / 2, 91)
+    desired = np.stack([np.cos(t), np.sin(t)], axis=1)
+    ahead = desired + 0.002 * np.stack([-np.sin(t), np.cos(t)], axis=1)
+    along, across = along_across_errors(ahead, desired)
+    np.testing.assert_allclose(along[1:-1], 0.002, rtol=1e-3)  # central differences: tangent up to O(dt^2)
+    assert across[1:-1].max() < 1e-5
+    # A path that has stopped has no direction: the whole error is across it.
+    parked = np.vstack([desired[-1:]] * 4)
+    along, across = along_across_errors(parked + [0.0, 0.005], parked)
+    np.testing.assert_allclose(along, 0.0, atol=1e-12)
+    np.testing.assert_allclose(across, 0.005, atol=1e-12)
+    with pytest.raises(ValueError, match="must match"):
+        along_across_errors(desired[:3], desired[:4])
+
+
 def test_points_on_the_polyline_have_zero_deviation():
     polyline = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]])
     on_it = np.array([[0.0, 0.0, 0.0], [0.25, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.7, 0.0], [1.0, 1.0, 0.0]])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathtrack.metrics.tracking import (
+    along_across_errors,
     contact_steps,
     energy_sums,
     final_distance,
@@ -16,6 +17,7 @@ from pathtrack.metrics.tracking import (
 )
 
 __all__ = [
+    "along_across_errors",
     "contact_steps",
     "final_distance",
     "max_tracking_error",

@@ -57,6 +57,28 @@ def max_tracking_error(achieved: np.ndarray, desired: np.ndarray) -> float:
     return float(tracking_errors(achieved, desired).max())
 
 
+def along_across_errors(achieved: np.ndarray, desired: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each step's tracking error split along the desired path's direction of motion and across it.
+
+    Returns ``(along, across)``, both (T,), m: ``along[t]`` is the signed component of
+    ``achieved[t] - desired[t]`` on the path's local direction (positive: ahead of the desired
+    point, negative: behind it, a lag), ``across[t]`` the length of the rest (off to the side).
+    The direction at t is the central difference of ``desired`` (one-sided at the ends); where the
+    desired point does not move (a path that has ended) it is zero and the whole error is across.
+    ``along**2 + across**2`` is the tracking error squared.
+    """
+    a = _track(achieved, "achieved", min_rows=2)
+    b = _track(desired, "desired", min_rows=2)
+    if a.shape != b.shape:
+        raise ValueError(f"achieved has shape {a.shape} but desired has shape {b.shape}; they must match")
+    direction = np.gradient(b, axis=0)
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True) + 1e-12
+    error = a - b
+    along = np.sum(error * direction, axis=1)
+    across = np.linalg.norm(error - along[:, None] * direction, axis=1)
+    return along, across
+
+
 def path_deviation(achieved: np.ndarray, path_points: np.ndarray) -> np.ndarray:
     """Distance (T,) from each achieved point to the nearest point of the desired polyline.
 
