@@ -110,3 +110,30 @@ def test_shipped_training_time_adds_every_run_continued():
     assert total(chain) == 5400.0 and total({"wall_time_s": 60.0}) == 60.0
     assert total({}) is None  # no summary: unknown, not zero
     assert total({"wall_time_s": 60.0, "continued_from": {"steps": 10}}) is None  # a leg without its time
+
+
+def test_error_profile_splits_the_shipped_trackers_worst_path_as_its_benchmark_measured_it(tmp_path, capsys):
+    out = tmp_path / "profile.json"
+    script = load_script("any_path_error_profile")
+    assert script.main(["ur5_any_path_sincos", "--worst", "1", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    (name, row), = result["paths"].items()
+    from pathtrack.pretrained import load_tracker
+
+    shipped = load_tracker("ur5_any_path_sincos").shipped_benchmark
+    measured = {t: {r["path"]: r for r in rows} for t, rows in shipped["per_path"].items()}
+    # The worst path by the shipped benchmark, and the same average error recomputed from the joint path.
+    assert name == max(shipped["per_path"]["policy"], key=lambda r: r["mean_tracking_error"])["path"]
+    for tracker in ("policy", "jacobian_ik"):
+        assert row[tracker]["mean_error_mm"] == pytest.approx(1000 * measured[tracker][name]["mean_tracking_error"], rel=1e-6)
+        assert row[tracker]["mean_abs_along_mm"] <= row[tracker]["mean_error_mm"] + 1e-9
+        assert row[tracker]["mean_across_mm"] <= row[tracker]["mean_error_mm"] + 1e-9
+        w = row[tracker]
+        assert np.hypot(w["worst_along_mm"], w["worst_across_mm"]) == pytest.approx(w["worst_error_mm"], rel=1e-9)
+    assert len(row["policy"]["joint_gap_at_worst_rad"]) == 6
+    for bad in (["ur5_any_path_sincos", "--paths", "99"], ["ur5_any_path_sincos", "--paths", "x1"],
+                ["ur5_any_path_sincos"], [str(tmp_path), "--paper"]):
+        with pytest.raises(SystemExit) as stop:
+            script.main(bad)
+        assert stop.value.code == 2
+    assert "no path 099" in capsys.readouterr().err
