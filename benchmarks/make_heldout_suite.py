@@ -2,6 +2,7 @@
 
     python benchmarks/make_heldout_suite.py --version v1 --paths 36
     python benchmarks/make_heldout_suite.py --version v2 --paths 36 --arm-margin 0.04 --no-contact
+    python benchmarks/make_heldout_suite.py --version v3 --paths 36 --arm-margin 0.04 --no-contact
 
 Each path i of an arm is drawn from its own held-out seed sequence (see
 :mod:`pathtrack.paths.heldout` for the rule that keeps it apart from training), with the held-out
@@ -14,6 +15,9 @@ metrics and every rejected index with the reason).
 left out of the scene (as the training distribution ``any_path_v6`` does), and with ``--no-contact`` a path on
 which the Jacobian baseline touches anything is rejected. In ``v1`` one UR5 path (``026``) keeps an obstacle
 its links pass through: the baseline is in contact for 30 steps and every tracker is pushed off there.
+
+``v3`` is v2's rules (arm margin, no contact) on a new entropy (``SUITE_ENTROPY``): different paths, drawn
+after v1 and v2 had been studied path by path, for judging trackers on paths nobody has looked at.
 """
 
 from __future__ import annotations
@@ -30,8 +34,8 @@ from pathtrack.envs.sampled_path import benchmark_env
 from pathtrack.evaluation.benchmark import track_paths
 from pathtrack.paths.distributions import PathSamplingError, RRTSampler, ShapeSampler
 from pathtrack.paths.heldout import (
-    HELDOUT_ENTROPY,
     HELDOUT_WEIGHTS,
+    SUITE_ENTROPY,
     SUITE_DIR,
     heldout_seed_sequence,
     save_suite,
@@ -41,15 +45,16 @@ from pathtrack.paths.path import DesiredPath
 from pathtrack.storage import write_json
 
 RULE = (
-    "path i of arm A is drawn from numpy SeedSequence(HELDOUT_ENTROPY, spawn_key=(ARM_KEYS[A], i)); training "
+    "path i of arm A is drawn from numpy SeedSequence(entropy, spawn_key=(ARM_KEYS[A], i)), entropy the suite's "
+    "(SUITE_ENTROPY); training "
     "draws come from reset(seed=s), i.e. SeedSequence(s) with an empty spawn key, so no training seed reproduces "
     "a held-out stream; heldout_seed_sequence() refuses empty spawn keys and entropies below 2**64. "
     "The shape mix HELDOUT_WEIGHTS differs from every registered training distribution."
 )
 
 
-def draw(arm: str, index: int, context, arm_margin: float | None = None) -> tuple[str, DesiredPath]:
-    rng = np.random.default_rng(heldout_seed_sequence(arm, index))
+def draw(arm: str, index: int, context, entropy: int, arm_margin: float | None = None) -> tuple[str, DesiredPath]:
+    rng = np.random.default_rng(heldout_seed_sequence(arm, index, entropy))
     shapes = list(HELDOUT_WEIGHTS)
     weights = np.array([HELDOUT_WEIGHTS[s] for s in shapes])
     shape = shapes[int(rng.choice(len(shapes), p=weights / weights.sum()))]
@@ -67,11 +72,15 @@ def main() -> None:
                     help="leave out RRT obstacles the IK walk's links come within this many m of (v2: 0.04)")
     ap.add_argument("--no-contact", action="store_true", help="reject a path on which the Jacobian baseline touches anything")
     args = ap.parse_args()
+    if args.version not in SUITE_ENTROPY:
+        ap.error(f"--version {args.version}: no entropy for it in pathtrack.paths.heldout.SUITE_ENTROPY "
+                 f"(versions: {', '.join(SUITE_ENTROPY)}); add one there first")
+    entropy = SUITE_ENTROPY[args.version]
     _, manifest_file = suite_files("ur5", args.version)
     manifest = json.loads(manifest_file.read_text()) if manifest_file.is_file() else {}
     manifest.update({
         "version": args.version,
-        "entropy": str(HELDOUT_ENTROPY),
+        "entropy": str(entropy),
         "rule": RULE,
         "shape_weights": HELDOUT_WEIGHTS,
         "start": "home pose of the arm (reset_noise 0)",
@@ -90,7 +99,7 @@ def main() -> None:
         began = time.perf_counter()
         while len(kept) < args.paths:
             try:
-                shape, path = draw(arm, index, context, args.arm_margin)
+                shape, path = draw(arm, index, context, entropy, args.arm_margin)
             except PathSamplingError as err:
                 rejected.append({"index": index, "reason": f"sampling: {err}"[:200]})
                 index += 1
@@ -107,7 +116,7 @@ def main() -> None:
                 kept.append(path)
                 speed = np.linalg.norm(np.diff(path.points, axis=0), axis=1) / env.control_dt
                 records.append({
-                    "index": index, "spawn_key": list(heldout_seed_sequence(arm, index).spawn_key), "name": path.name,
+                    "index": index, "spawn_key": list(heldout_seed_sequence(arm, index, entropy).spawn_key), "name": path.name,
                     "shape": shape,
                     "n_points": path.n_points, "length_m": round(path.length, 4), "peak_speed_mps": round(float(speed.max()), 4),
                     "obstacles": len(path.obstacles),

@@ -12,6 +12,8 @@ from pathtrack.paths.distributions.registry import PATH_DISTRIBUTIONS
 from pathtrack.paths.heldout import (
     HELDOUT_ENTROPY,
     HELDOUT_WEIGHTS,
+    SUITE_ENTROPY,
+    SUITES,
     HeldoutSeedError,
     SuiteNotFoundError,
     heldout_seed_sequence,
@@ -21,7 +23,7 @@ from pathtrack.paths.heldout import (
 from pathtrack.robots import Kinematics, build_model, get_robot
 
 
-@pytest.mark.parametrize("version", ["v1", "v2"])
+@pytest.mark.parametrize("version", SUITES)
 @pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
 def test_suite_loads_with_at_least_30_paths_from_home_each_checked_by_ik(robot, version):
     suite = load_suite(robot, version)
@@ -35,7 +37,9 @@ def test_suite_loads_with_at_least_30_paths_from_home_each_checked_by_ik(robot, 
         assert ik["mean_tracking_error"] <= suite.manifest["ik_check"]["max_mean_tracking_error_m"]
         assert ik["final_distance"] <= suite.manifest["ik_check"]["max_final_distance_m"]
     assert len({r["shape"] for r in suite.records}) >= 5
-    assert suite.manifest["version"] == version and int(suite.manifest["entropy"]) == HELDOUT_ENTROPY
+    assert suite.manifest["version"] == version and int(suite.manifest["entropy"]) == SUITE_ENTROPY[version]
+    for record in suite.records:  # each path's stream is its suite's entropy and its (arm, index) key
+        assert record["spawn_key"] == list(heldout_seed_sequence(robot, record["index"], SUITE_ENTROPY[version]).spawn_key)
 
 
 @pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
@@ -54,6 +58,17 @@ def test_suite_v2_is_v1s_paths_in_scenes_the_arm_can_follow_without_touching(rob
     # would touch left out, v2 keeps them.
     added = [r for r in v2.records if r["index"] not in first]
     assert added and all(r["shape"] == "rrt" for r in added)
+
+
+@pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
+def test_suite_v3_is_new_paths_under_v2s_rules(robot):
+    v3 = load_suite(robot, "v3")
+    assert SUITE_ENTROPY["v3"] not in (SUITE_ENTROPY["v1"], SUITE_ENTROPY["v2"]) and SUITE_ENTROPY["v3"] >= 2**64
+    assert v3.manifest["ik_check"]["max_contact_steps"] == 0 and v3.manifest["arm_margin_m"] == 0.04
+    assert all(r["jacobian_ik"]["contact_steps"] == 0 for r in v3.records)
+    seen = {p.points.tobytes() for v in ("v1", "v2") for p in load_suite(robot, v).paths}
+    assert not any(p.points.tobytes() in seen for p in v3.paths)  # not one path in common with the studied suites
+    assert sum(r["shape"] == "rrt" for r in v3.records) >= 2
 
 
 def test_heldout_seeds_are_outside_the_training_seed_space():

@@ -99,3 +99,11 @@ def test_track_help_names_the_default_trackers(capsys):
     assert main(["track", "--help"]) == 0
     text = " ".join(capsys.readouterr().out.split())
     assert all(f"{name} for {robot}" in text for robot, name in DEFAULT_TRACKER.items())
+
+
+def test_benchmark_help_names_every_shipped_suite(capsys):
+    from pathtrack.paths.heldout import SUITES
+
+    assert main(["benchmark", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert all(version in text for version in SUITES)

@@ -4,7 +4,8 @@ The suite ships as package data (``ur5_v1.npz``, ``iiwa7_v1.npz`` and ``manifest
 this file) and is made by ``benchmarks/make_heldout_suite.py``. Two rules keep it apart from training:
 
 * **Seed space.** Every held-out path is drawn from
-  ``SeedSequence(HELDOUT_ENTROPY, spawn_key=(arm_key, index))``. Training draws come from the
+  ``SeedSequence(entropy, spawn_key=(arm_key, index))``, the entropy of its suite version
+  (:data:`SUITE_ENTROPY`: ``HELDOUT_ENTROPY`` for v1 and v2, a new one for v3). Training draws come from the
   environment's generator, seeded by ``reset(seed=s)``, which Gymnasium turns into
   ``SeedSequence(s)`` with an *empty* spawn key; a SeedSequence's state hashes its spawn key, so no
   reset seed reproduces a held-out stream. :func:`heldout_seed_sequence` refuses an empty spawn key
@@ -41,7 +42,15 @@ HELDOUT_WEIGHTS = {
     "wavy_line": 1.5,
     "rrt": 1.0,
 }
-SUITES = ("v1", "v2")  # v2: v1's paths in followable scenes (benchmarks/make_heldout_suite.py)
+#: The entropy each suite version draws from. v2 re-draws v1's streams (the same end-point paths, in followable
+#: scenes); v3 is a fresh draw from a new entropy, made after v1 and v2 had been studied path by path, so that a
+#: tracker can be judged on paths nobody has looked at (benchmarks/make_heldout_suite.py).
+SUITE_ENTROPY = {
+    "v1": HELDOUT_ENTROPY,
+    "v2": HELDOUT_ENTROPY,
+    "v3": int.from_bytes(b"pathtrack-heldout-v3", "big"),
+}
+SUITES = tuple(SUITE_ENTROPY)
 
 
 class SuiteNotFoundError(ValueError, FileNotFoundError):
