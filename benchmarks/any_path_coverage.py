@@ -45,19 +45,26 @@ def retimed(path: DesiredPath, points: np.ndarray, timing: str, speed: float, co
                        obstacles=path.obstacles)
 
 
-def joint_motion(env, tracker, path: DesiredPath) -> tuple[np.ndarray, np.ndarray]:
-    """Joint positions (T + 1, dof) of one deterministic episode and its tracking errors (T + 1,), m."""
+def tracked_motion(env, tracker, path: DesiredPath) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Joint positions (T + 1, dof), end points and desired points (T + 1, d) of one deterministic episode."""
     obs, info = env.reset(seed=0, options={"path": path})
     tracker.reset(env)
     base = env.unwrapped
-    q, errors = [base.joint_positions().copy()], [np.linalg.norm(info["ee_pos"] - info["target_pos"])]
+    q, achieved, desired = [base.joint_positions().copy()], [np.array(info["ee_pos"])], [np.array(info["target_pos"])]
     done = False
     while not done:
         obs, _, terminated, truncated, info = env.step(tracker.act(obs, env))
         done = terminated or truncated
         q.append(base.joint_positions().copy())
-        errors.append(np.linalg.norm(info["ee_pos"] - info["target_pos"]))
-    return np.array(q), np.array(errors)
+        achieved.append(np.array(info["ee_pos"]))  # copies: the env may reuse its arrays
+        desired.append(np.array(info["target_pos"]))
+    return np.array(q), np.array(achieved), np.array(desired)
+
+
+def joint_motion(env, tracker, path: DesiredPath) -> tuple[np.ndarray, np.ndarray]:
+    """Joint positions (T + 1, dof) of one deterministic episode and its tracking errors (T + 1,), m."""
+    q, achieved, desired = tracked_motion(env, tracker, path)
+    return q, np.linalg.norm(achieved - desired, axis=1)
 
 
 def envelope_table(label: str, low, high, q_path) -> list[tuple[str, list[str]]]:

@@ -33,14 +33,12 @@ from pathtrack.paths import default_path
 from pathtrack.paths.heldout import load_suite
 from pathtrack.pretrained import ActorTracker, load_tracker
 
-from any_path_coverage import joint_motion  # the sibling script (benchmarks/ is on sys.path)
+from any_path_coverage import tracked_motion  # the sibling script (benchmarks/ is on sys.path)
 
 
 def profile(env, tracker, path) -> dict:
     """One deterministic episode: the error split along / across the path, and the joint angles at its worst step."""
-    q, _ = joint_motion(env, tracker, path)
-    desired = np.asarray(path.targets_at(np.arange(len(q))))
-    achieved = np.array([env.unwrapped.kinematics.position(qk) for qk in q])
+    q, achieved, desired = tracked_motion(env, tracker, path)
     along, across = along_across_errors(achieved[1:], desired[1:])  # the steps the metrics average over
     error = np.hypot(along, across)
     worst = int(np.argmax(error))
@@ -64,7 +62,8 @@ def select_paths(args) -> tuple:
     learned = load_tracker(args.tracker)
     robot = learned.env_config.robot
     suite = load_suite(robot, args.suite)
-    by_index = {p.name.split("_")[3]: p for p in suite.paths}  # heldout_vN_<robot>_<index>_<shape>...
+    by_index = {f"{r['index']:03d}": p for r, p in zip(suite.records, suite.paths)}
+    index_of = {p.name: i for i, p in by_index.items()}
     bad = [i for i in args.paths if not i.isdigit()]
     if bad:
         raise ConfigError(f"--paths takes suite indices such as 011 or 26, not {', '.join(bad)}")
@@ -75,7 +74,7 @@ def select_paths(args) -> tuple:
             raise ConfigError(f"--worst reads a shipped tracker's benchmark.json on suite {args.suite}; "
                               f"{args.tracker} has none (pass --paths)")
         rows = sorted(shipped["per_path"]["policy"], key=lambda r: -r["mean_tracking_error"])[: args.worst]
-        indices += [r["path"].split("_")[3] for r in rows if r["path"].split("_")[3] not in indices]
+        indices += [index_of[r["path"]] for r in rows if index_of[r["path"]] not in indices]
     unknown = [i for i in indices if i not in by_index]
     if unknown:
         raise ConfigError(f"suite {args.suite} ({robot}) has no path {', '.join(unknown)}; it has 000..{len(suite.paths) - 1:03d}")

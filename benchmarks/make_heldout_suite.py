@@ -35,8 +35,8 @@ from pathtrack.evaluation.benchmark import track_paths
 from pathtrack.paths.distributions import PathSamplingError, RRTSampler, ShapeSampler
 from pathtrack.paths.heldout import (
     HELDOUT_WEIGHTS,
-    SUITE_ENTROPY,
     SUITE_DIR,
+    SUITE_ENTROPY,
     heldout_seed_sequence,
     save_suite,
     suite_files,
