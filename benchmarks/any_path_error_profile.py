@@ -15,7 +15,10 @@ and at that step the policy's joint angles minus the IK's (a position-only task 
 three redundant joints, so a gap alone is not a fault; a gap on a joint that moves the end point
 along the path is where the error comes from). A lag calls for anticipation (path velocity,
 look-ahead); an error across the path with the timing right is the arm taking a different joint
-path than the one the path needs.
+path than the one the path needs. Two numbers per episode test the usual suspects for such an error:
+the joint travel (sum of |dq| over the episode, rad: a busy policy) and the smallest singular value
+of the end point's translational Jacobian along the episode (m/rad: an arm driven near a
+singularity, where a joint error moves the end point least predictably).
 """
 
 from __future__ import annotations
@@ -37,8 +40,11 @@ from any_path_coverage import tracked_motion  # the sibling script (benchmarks/ 
 
 
 def profile(env, tracker, path) -> dict:
-    """One deterministic episode: the error split along / across the path, and the joint angles at its worst step."""
+    """One deterministic episode: the error split along / across the path, the joint angles at its worst step,
+    the joint travel and the Jacobian's smallest singular value along the way."""
     q, achieved, desired = tracked_motion(env, tracker, path)
+    kinematics = env.unwrapped.kinematics
+    sigma_min = min(np.linalg.svd(kinematics.jacobian(qq), compute_uv=False)[-1] for qq in q)
     along, across = along_across_errors(achieved[1:], desired[1:])  # the steps the metrics average over
     error = np.hypot(along, across)
     worst = int(np.argmax(error))
@@ -53,8 +59,33 @@ def profile(env, tracker, path) -> dict:
         "worst_along_mm": 1000 * float(along[worst]),
         "worst_across_mm": 1000 * float(across[worst]),
         "q_at_worst": q[worst + 1].tolist(),
+        "joint_travel_rad": float(np.abs(np.diff(q, axis=0)).sum()),
+        "min_singular_value_m": float(sigma_min),
         "_joint_path": q,  # dropped before writing: for the joint gap against the other tracker
     }
+
+
+def rank_correlation(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman's rank correlation (ties broken by order): one extreme path, such as the paper's, cannot carry it."""
+    rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))
+    return float(np.corrcoef(rx, ry)[0, 1]) if np.ptp(ry) > 0 else float("nan")
+
+
+def print_suspects(results: dict) -> None:
+    """Medians of joint travel and Jacobian conditioning per tracker, and how the policy's error follows them."""
+    names = ("policy", "jacobian_ik")
+    error = np.array([r["policy"]["mean_error_mm"] for r in results.values()])
+    print("\n| tracker | median joint travel (rad) | median smallest singular value (m/rad) |")
+    print("|---|---:|---:|")
+    for name in names:
+        travel = np.median([r[name]["joint_travel_rad"] for r in results.values()])
+        sigma = np.median([r[name]["min_singular_value_m"] for r in results.values()])
+        print(f"| {name} | {travel:.2f} | {sigma:.3f} |")
+    if len(error) >= 10:  # a rank correlation over a handful of paths says nothing
+        for key, label in (("joint_travel_rad", "joint travel"), ("min_singular_value_m", "smallest singular value")):
+            gap = np.array([r["policy"][key] - r["jacobian_ik"][key] for r in results.values()])
+            corr = rank_correlation(error, gap)
+            print(f"\nrank correlation over {len(error)} paths of the policy's avg error with its {label} minus the IK's: {corr:+.2f}")
 
 
 def select_paths(args) -> tuple:
@@ -120,6 +151,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"| {path.name} | {name} | {r['mean_error_mm']:.2f} | {r['mean_along_mm']:+.2f} | {r['mean_abs_along_mm']:.2f} "
                   f"| {r['mean_across_mm']:.2f} | {r['worst_step']} of {r['steps']} | {r['worst_along_mm']:+.2f} "
                   f"| {r['worst_across_mm']:.2f} | {gap_text} |")
+    print_suspects(out["paths"])
     if args.json:
         from pathtrack.storage import write_json
 

@@ -131,6 +131,10 @@ def test_error_profile_splits_the_shipped_trackers_worst_path_as_its_benchmark_m
         w = row[tracker]
         assert np.hypot(w["worst_along_mm"], w["worst_across_mm"]) == pytest.approx(w["worst_error_mm"], rel=1e-9)
     assert len(row["policy"]["joint_gap_at_worst_rad"]) == 6
+    # 011 needs a 2 rad base sweep, so both trackers travel at least that; the policy takes the busier joint path.
+    assert row["policy"]["joint_travel_rad"] > row["jacobian_ik"]["joint_travel_rad"] > 2.0
+    for tracker in ("policy", "jacobian_ik"):  # a UR5 end point moves at most its ~0.95 m reach per radian
+        assert 0.0 < row[tracker]["min_singular_value_m"] < 0.95
     for bad in (["ur5_any_path_sincos", "--paths", "99"], ["ur5_any_path_sincos", "--paths", "x1"],
                 ["ur5_any_path_sincos"], [str(tmp_path), "--paper"]):
         with pytest.raises(SystemExit) as stop:
