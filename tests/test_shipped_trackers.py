@@ -32,10 +32,22 @@ def test_the_log_reward_tracker_is_shipped_with_the_config_it_was_trained_with()
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
 
 
-def test_the_default_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
+def test_the_default_ur5_tracker_is_the_sincos_config_trained_two_hours_at_half_an_update_per_transition():
     from pathtrack.pretrained import default_tracker_name
 
-    assert default_tracker_name("ur5") == "ur5_any_path_sincos" and default_tracker_name("iiwa7") == "iiwa7_any_path"
+    assert default_tracker_name("ur5") == "ur5_any_path_sincos_utd05" and default_tracker_name("iiwa7") == "iiwa7_any_path"
+    tracker = load_tracker("ur5_any_path_sincos_utd05")
+    config = tracker.env_config
+    assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
+    training = tracker.shipped_benchmark["training"]
+    first = training["continued_from"]
+    assert training["gradient_steps"] == 4 and training["num_envs"] == 8  # UTD 0.5
+    assert training["distribution"] == first["distribution"] == "any_path_v6" and first["continued_from"] is None
+    assert training["total_wall_time_s"] == pytest.approx(training["wall_time_s"] + first["wall_time_s"])
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+
+
+def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
     tracker = load_tracker("ur5_any_path_sincos")
     config = tracker.env_config
     assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
@@ -47,7 +59,7 @@ def test_the_default_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_t
     assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
 
-@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos"])
+@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])

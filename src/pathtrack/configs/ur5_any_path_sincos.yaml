@@ -7,6 +7,13 @@
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --distribution any_path_v6 \
 #       --init-from RUN --validation-paths 24 --out RUN2
 # Held-out v1: median 1.24, p95 4.64, max 13.6 mm; the paper's path 24 mm (docs/any-path.md, "Session 16").
+# The shipped ur5_any_path_sincos_utd05 (the UR5 default since session 18) is this config with 4 updates per 8-env step
+# (UTD 0.5), 60 min on any_path_v6, then continued 60 min on it:
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 4 \
+#       --curriculum-steps 100000 --distribution any_path_v6 --validation-paths 24 --out RUN
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 4 \
+#       --distribution any_path_v6 --init-from RUN --validation-paths 24 --out RUN2
+# Held-out v1 1.09 / 5.67 / 17.4, v2 1.09 / 3.98 / 6.53, v3 1.63 / 3.67 / 8.21 mm; the paper's path 62.5 mm ("Session 18").
 name: ur5_any_path_sincos
 env:
   robot: ur5
