@@ -47,6 +47,15 @@ def test_the_default_ur5_tracker_is_the_sincos_config_trained_two_hours_at_half_
     assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
 
+def test_the_60_minute_ur5_tracker_was_trained_in_one_leg_at_a_quarter_update_per_transition():
+    tracker = load_tracker("ur5_any_path_sincos_utd025")
+    training = tracker.shipped_benchmark["training"]
+    assert training["continued_from"] is None and training["gradient_steps"] == 2 and training["num_envs"] == 8
+    assert training["distribution"] == tracker.env_config.path.sampler == "any_path_v6"
+    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60  # the 60-minute aim
+    assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
+
+
 def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
     tracker = load_tracker("ur5_any_path_sincos")
     config = tracker.env_config
@@ -59,7 +68,8 @@ def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_i
     assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
 
-@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05"])
+@pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05",
+                                  "ur5_any_path_sincos_utd025"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])

@@ -14,6 +14,10 @@
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 4 \
 #       --distribution any_path_v6 --init-from RUN --validation-paths 24 --out RUN2
 # Held-out v1 1.09 / 5.67 / 17.4, v2 1.09 / 3.98 / 6.53, v3 1.63 / 3.67 / 8.21 mm; the paper's path 62.5 mm ("Session 18").
+# The shipped ur5_any_path_sincos_utd025 is one 60-minute leg at 2 updates per 8-env step (UTD 0.25):
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
+#       --curriculum-steps 100000 --distribution any_path_v6 --validation-paths 24 --out RUN
+# Held-out v1 1.37 / 4.22 / 9.40, v2 1.37 / 3.42 / 5.35, v3 1.55 / 3.04 / 4.46 mm (every accuracy target); paper's path 199 mm.
 name: ur5_any_path_sincos
 env:
   robot: ur5
