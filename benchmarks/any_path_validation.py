@@ -1,6 +1,6 @@
 """Choose between general trackers without looking at the held-out suite: validation paths and the paper's path.
 
-    python benchmarks/any_path_validation.py RUN [RUN ...] [--distribution any_path_v1] [--paths 12] [--json out.json]
+    python benchmarks/any_path_validation.py RUN [RUN ...] [--distribution any_path_v1] [--paths 12] [--start 0] [--json out.json]
 
 Each RUN is a run directory of ``train_any_path.py`` (``best_actor.npz`` + ``config.yaml``) or a
 shipped tracker's name. Every tracker is scored on the *same* validation paths: ``--paths`` draws of
@@ -9,6 +9,11 @@ validates on, never the held-out suite), and on the paper's own path for the arm
 (``default_path``: the UR5's RRT path, 1.10 m, at full speed from step 0). A choice made from these
 numbers has not seen the held-out suite, which stays for judging the chosen tracker
 (``pathtrack benchmark``).
+
+``train_any_path.py`` keeps the checkpoint with the best median on its first ``--validation-paths``
+draws, so on those draws every run's score is its best of many evaluations, and a run evaluated more
+often (a longer or continued one) looks better than it is. ``--start K`` scores on draws K, K + 1, ...
+instead: with K at least the runs' ``--validation-paths``, paths no checkpoint was chosen on.
 """
 
 from __future__ import annotations
@@ -39,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("runs", nargs="+")
     ap.add_argument("--distribution", default="any_path_v1")
     ap.add_argument("--paths", type=int, default=12)
+    ap.add_argument("--start", type=int, default=0, help="the first validation draw (default 0; past the runs' "
+                    "--validation-paths: paths no checkpoint was chosen on)")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     try:
@@ -46,13 +53,16 @@ def main(argv: list[str] | None = None) -> int:
         make_path_distribution(args.distribution)
     except (ConfigError, KeyError, ValueError) as err:
         ap.error(str(err))
+    if args.start < 0 or args.paths < 1:
+        ap.error(f"--start must be >= 0 and --paths >= 1, not --start {args.start} --paths {args.paths}")
     robots = {t.env_config.robot for t in trackers}
     if len(robots) != 1:
         ap.error(f"the trackers are for different arms ({', '.join(sorted(map(str, robots)))}); compare one arm at a time")
     config = trackers[0].env_config
-    paths = validation_paths(config, args.distribution, args.paths)
+    paths = validation_paths(config, args.distribution, args.paths, start=args.start)
     paper = default_path(config.robot)
-    print(f"{config.robot}: {args.paths} validation paths of {args.distribution} (seeds {VALIDATION_SEED}+i, from home) "
+    first = VALIDATION_SEED + args.start
+    print(f"{config.robot}: {args.paths} validation paths of {args.distribution} (seeds {first}..{first + args.paths - 1}, from home) "
           f"and the paper's path ({paper.n_points} points); errors in mm")
     print("| tracker | validation median | p95 | max | final median | paper path: avg error | final |")
     print("|---|---:|---:|---:|---:|---:|---:|")
@@ -69,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         from pathtrack.storage import write_json
 
-        write_json(args.json, {"distribution": args.distribution, "paths": args.paths, "results": out})
+        write_json(args.json, {"distribution": args.distribution, "paths": args.paths, "start": args.start, "results": out})
     return 0
 
 

@@ -141,3 +141,20 @@ def test_error_profile_splits_the_shipped_trackers_worst_path_as_its_benchmark_m
             script.main(bad)
         assert stop.value.code == 2
     assert "no path 099" in capsys.readouterr().err
+
+
+def test_validation_paths_from_a_later_start_are_the_same_draws_further_on(capsys):
+    from pathtrack.config import load_run_config
+    from pathtrack.envs.sampled_path import validation_paths
+
+    config = load_run_config("ur5_any_path_sincos").env
+    first_three = validation_paths(config, "any_path_v1", 3)
+    later = validation_paths(config, "any_path_v1", 2, start=1)
+    for a, b in zip(first_three[1:], later):
+        np.testing.assert_array_equal(np.asarray(a.points), np.asarray(b.points))
+    assert not np.array_equal(np.asarray(first_three[0].points)[:5], np.asarray(later[0].points)[:5])
+    with pytest.raises(ValueError, match="start >= 0"):
+        validation_paths(config, "any_path_v1", 1, start=-1)
+    with pytest.raises(SystemExit) as stop:
+        load_script("any_path_validation").main(["ur5_any_path_sincos", "--start", "-3"])
+    assert stop.value.code == 2 and "--start must be >= 0" in capsys.readouterr().err

@@ -52,14 +52,17 @@ class SampledPathEnv(PathTrackingEnv):
 VALIDATION_SEED = 10_000_000
 
 
-def validation_paths(env_config: EnvConfig, distribution: str, count: int) -> list[DesiredPath]:
-    """The first ``count`` validation paths of ``distribution`` for ``env_config``'s arm, drawn from the home
-    pose: what a choice between trackers (or of a setting) is made on, so the held-out suite stays unseen."""
+def validation_paths(env_config: EnvConfig, distribution: str, count: int, start: int = 0) -> list[DesiredPath]:
+    """Validation paths ``start`` .. ``start + count - 1`` of ``distribution`` for ``env_config``'s arm, drawn from
+    the home pose: what a choice between trackers (or of a setting) is made on, so the held-out suite stays unseen.
+    Training picks its best checkpoint on the first ones; ``start`` past them gives paths no checkpoint was chosen on."""
+    if start < 0 or count < 0:
+        raise ValueError(f"validation paths need start >= 0 and count >= 0, not start={start}, count={count}")
     from pathtrack.paths.distributions import make_path_distribution
 
     draw_env = PathTrackingEnv(env_config.model_copy(update={"reset_noise": 0.0}), path_source=make_path_distribution(distribution))
     paths = []
-    for i in range(count):
+    for i in range(start, start + count):
         draw_env.reset(seed=VALIDATION_SEED + i)
         paths.append(draw_env.path)
     return paths
