@@ -27,6 +27,7 @@ import argparse
 import json
 
 import numpy as np
+from scipy.stats import spearmanr
 
 from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import ConfigError
@@ -65,12 +66,6 @@ def profile(env, tracker, path) -> dict:
     }
 
 
-def rank_correlation(x: np.ndarray, y: np.ndarray) -> float:
-    """Spearman's rank correlation (ties broken by order): one extreme path, such as the paper's, cannot carry it."""
-    rx, ry = np.argsort(np.argsort(x)), np.argsort(np.argsort(y))
-    return float(np.corrcoef(rx, ry)[0, 1]) if np.ptp(ry) > 0 else float("nan")
-
-
 def print_suspects(results: dict) -> None:
     """Medians of joint travel and Jacobian conditioning per tracker, and how the policy's error follows them."""
     names = ("policy", "jacobian_ik")
@@ -84,7 +79,7 @@ def print_suspects(results: dict) -> None:
     if len(error) >= 10:  # a rank correlation over a handful of paths says nothing
         for key, label in (("joint_travel_rad", "joint travel"), ("min_singular_value_m", "smallest singular value")):
             gap = np.array([r["policy"][key] - r["jacobian_ik"][key] for r in results.values()])
-            corr = rank_correlation(error, gap)
+            corr = spearmanr(error, gap).statistic  # ranks: one extreme path, such as the paper's, cannot carry it
             print(f"\nrank correlation over {len(error)} paths of the policy's avg error with its {label} minus the IK's: {corr:+.2f}")
 
 

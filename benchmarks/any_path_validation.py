@@ -11,8 +11,8 @@ numbers has not seen the held-out suite, which stays for judging the chosen trac
 (``pathtrack benchmark``).
 
 ``train_any_path.py`` keeps the checkpoint with the best median on its first ``--validation-paths``
-draws, so on those draws every run's score is its best of many evaluations, and a run evaluated more
-often (a longer or continued one) looks better than it is. ``--start K`` scores on draws K, K + 1, ...
+draws, so on those draws each run's score is the best of its evaluations, an optimistic number (the
+UR5 default's p95 was 1.66 mm there and 5.31 mm on the next 72 draws). ``--start K`` scores on draws K, K + 1, ...
 instead: with K at least the runs' ``--validation-paths``, paths no checkpoint was chosen on.
 """
 
