@@ -276,3 +276,38 @@ def test_any_path_v6_keeps_v4s_rrt_paths_and_only_obstacles_the_arm_clears():
     assert set(v6_path.obstacles) == {o for o, c in zip(v4_path.obstacles, v4_clearance) if c >= ARM_CLEAR_MARGIN}
     assert (v6_clearance >= ARM_CLEAR_MARGIN).all()
     assert v6_ik["contact_steps"] == 0 and v6_ik["mean_tracking_error"] < 0.002
+
+
+def test_any_path_v7_adds_long_rrt_paths_fast_enough_for_the_papers_path():
+    from pathtrack.paths import default_path
+    from pathtrack.paths.distributions import ik_walk
+    from pathtrack.paths.distributions.feasibility import FeasibilityLimits
+    from pathtrack.paths.distributions.registry import ARM_CLEAR_MARGIN, LONG_RRT_SPEED_FRACTION
+
+    v6, v7 = make_path_distribution("any_path_v6"), make_path_distribution("any_path_v7")
+    assert list(v7.components) == [*v6.components, "rrt_long"]
+    long_rrt = v7.components["rrt_long"][1]
+    assert (long_rrt.length, long_rrt.speed, long_rrt.arm_margin) == ((0.5, 1.1), (0.1, 0.25), ARM_CLEAR_MARGIN)
+    assert long_rrt.limits.speed_fraction == LONG_RRT_SPEED_FRACTION > FeasibilityLimits().speed_fraction
+    # Why the faster joints: the walk at the default limits rejects the paper's own UR5 path (its base turns at
+    # 0.51 of the velocity limit), at v7's long-path limits it accepts it.
+    env = _env("ur5")
+    env.reset(seed=0)
+    paper = default_path("ur5")
+    q0 = env.joint_positions()
+    assert ik_walk(env.kinematics, paper.points, q0, env.control_dt).kind == "too_fast"
+    assert ik_walk(env.kinematics, paper.points, q0, env.control_dt, long_rrt.limits).ok
+    # v6's components are v6's own samplers: a path drawn from one is v6's path.
+    drawn = []
+    for dist in (v6, v7):
+        env = _env("ur5", source=MixtureSampler({"spline": (1.0, dist.components["spline"][1])}))
+        env.reset(seed=3)
+        drawn.append(env.path.points)
+    np.testing.assert_array_equal(drawn[0], drawn[1])
+    env = _env("ur5", source=MixtureSampler({"rrt_long": (1.0, long_rrt)}))
+    env.reset(seed=2)
+    path = env.path
+    assert polyline_length(path.points) >= 0.5  # a long path, to a goal 0.5-1.1 m away
+    speed = np.linalg.norm(np.diff(path.points, axis=0), axis=1) / env.control_dt
+    assert speed.max() <= 0.25 + 1e-9
+    assert ik_walk(env.kinematics, path.points, env.joint_positions(), env.control_dt, long_rrt.limits).ok

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Callable
 
+from pathtrack.paths.distributions.feasibility import FeasibilityLimits
 from pathtrack.paths.distributions.samplers import JointSweepSampler, MixtureSampler, RRTSampler, ShapeSampler
 from pathtrack.paths.registry import register_path_sampler
 
@@ -107,6 +108,26 @@ def any_path_v6(curriculum_episodes: int = 0) -> MixtureSampler:
     return _shape_mixture(ANY_PATH_V4_WEIGHTS, curriculum_episodes, arm_margin=ARM_CLEAR_MARGIN)
 
 
+#: ``any_path_v7``: v6 plus long RRT paths like the paper's, in followable scenes: 0.5-1.1 m at peak speeds
+#: 0.1-0.25 m/s, half from a flying start, with joints allowed up to ``LONG_RRT_SPEED_FRACTION`` of their velocity
+#: limit (0.5 elsewhere). v6 has no path over 0.5 m, and at 0.5 the feasibility walk rejects the paper's own UR5
+#: path (1.10 m at 0.225 m/s: its IK walk turns the base at 1.61 rad/s, 0.51 of the limit).
+ANY_PATH_V7_EXTRA = {"rrt_long": 1.5}
+LONG_RRT_SPEED_FRACTION = 0.6
+
+
+def any_path_v7(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v6`` plus ``rrt_long``: RRT paths 0.5-1.1 m long at peak speeds 0.1-0.25 m/s, timed ``cruise`` or
+    ``flying_start``, joint speeds up to ``LONG_RRT_SPEED_FRACTION`` of the limits, obstacles kept
+    ``ARM_CLEAR_MARGIN`` from the links as in v6."""
+    components = dict(any_path_v6().components)
+    components["rrt_long"] = (
+        ANY_PATH_V7_EXTRA["rrt_long"],
+        RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.25), timings=("cruise", "flying_start"), arm_margin=ARM_CLEAR_MARGIN,
+                   limits=FeasibilityLimits(speed_fraction=LONG_RRT_SPEED_FRACTION)),
+    )
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -119,6 +140,7 @@ PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v4": any_path_v4,
     "any_path_v5": any_path_v5,
     "any_path_v6": any_path_v6,
+    "any_path_v7": any_path_v7,
     "lines_v1": lines_v1,
 }
 
