@@ -76,6 +76,9 @@ BIT_IDENTITY_CASES = [
         {"robot": "two_link", "control_mode": "position", "discrete_actions": True, "max_episode_steps": 10},
         id="two_link-discrete",
     ),
+    pytest.param(  # env.held_joints: the wrist 3 entries of the actions ignored in both
+        {"robot": "ur5", "control_mode": "velocity", "held_joints": (5,), "max_episode_steps": 15}, id="ur5-velocity-held-wrist3",
+    ),
     pytest.param(
         {"robot": "ur5", "control_mode": "velocity", "terminal_reward": True, "goal_check": "anytime", "goal_tolerance": 0.8,
          "terminal_bonus_shape": "proximity",

@@ -330,6 +330,13 @@ class EnvConfig(_Strict):
     reset_noise: float = Field(default=0.0, ge=0, le=0.5, description="Uniform noise (rad) on the home pose at reset.")
     max_episode_steps: int | None = Field(default=None, ge=1, description="None: the path's number of points.")
     path: PathConfig = PathConfig()
+    held_joints: tuple[int, ...] = Field(
+        default=(),
+        description="Joints (0-based) the policy does not move: their action entries are ignored (applied, and "
+        "observed as prev_action, as 0), so they keep the velocity (velocity mode) or angle (position mode) they "
+        "start with. Meant for joints that cannot move the end point, which a position-only reward never sees, e.g. "
+        "the UR5's wrist 3 (index 5; Kinematics.end_point_null_joints finds them). Empty: every joint acts (the paper).",
+    )
     action_mode: Literal["direct", "residual"] = Field(
         default="direct",
         description="direct: the action is the joint increment (the paper). residual: the Jacobian IK command plus "
@@ -412,6 +419,8 @@ class EnvConfig(_Strict):
                 "derivative_on 'measurement' is not available with controller 'mujoco' in velocity mode (the plugin's "
                 "integrator always feeds dq_ref forward); use controller 'python' or derivative_on 'error'"
             )
+        if any(j < 0 for j in self.held_joints) or len(set(self.held_joints)) != len(self.held_joints):
+            raise ValueError(f"held_joints must be distinct joint indices >= 0, got {list(self.held_joints)}")
         if self.control_dt is not None:
             # The robot's own control_dt is checked where the robot is resolved (the environment).
             check_control_dt(self.control_dt, self.physics_dt)

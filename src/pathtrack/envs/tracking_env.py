@@ -185,6 +185,14 @@ class PathTrackingEnv(gym.Env):
             self.discrete_table = None
             self.action_space = spaces.Box(-1.0, 1.0, shape=(dof,), dtype=np.float32)
 
+        if any(j >= dof for j in cfg.held_joints) or len(cfg.held_joints) >= dof:
+            raise ConfigError(
+                f"env.held_joints {list(cfg.held_joints)}: robot {self.robot.name!r} has joints 0..{dof - 1}, and at "
+                f"least one must stay free"
+            )
+        #: Joints whose action entries are ignored (env.held_joints), as an index array.
+        self.held_joints = np.array(sorted(cfg.held_joints), dtype=int)
+
         self.observation_terms = cfg.observation_terms or self.robot.observation_terms
         try:
             obs_size = observations.observation_size(self.observation_terms, dof, self.robot.task_dim)
@@ -305,6 +313,9 @@ class PathTrackingEnv(gym.Env):
     def apply_action(self, action) -> None:
         """Phase 1: check the policy's action and move the joint reference by it."""
         increment = self._normalised_action(action)
+        if self.held_joints.size:
+            increment = increment.copy()  # a discrete action is a row of the shared table
+            increment[self.held_joints] = 0.0
         # The command the reference applies (it clips to [-1, 1]): observed as prev_action, and
         # what the action-rate term of the reward compares with the previous one.
         applied = np.minimum(np.maximum(increment, -1.0), 1.0)

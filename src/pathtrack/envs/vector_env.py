@@ -155,6 +155,7 @@ class PathTrackingVectorEnv(VectorEnv):
         self.lower, self.upper = first.reference.lower, first.reference.upper
         self.velocity_limit = first.reference.velocity_limit
         self.discrete_table = first.discrete_table
+        self._held = first.held_joints  # env.held_joints: action entries ignored
         self.observation_terms = first.observation_terms
         unbatched = [t for t in self.observation_terms if t not in BATCHED_OBSERVATION_TERMS]
         if unbatched:
@@ -204,6 +205,9 @@ class PathTrackingVectorEnv(VectorEnv):
         if self._needs_reset:
             raise RuntimeError("call reset() before step()")
         increments = self._increments(actions)
+        if self._held.size:
+            increments = increments.copy()  # the caller's actions, or rows of the shared discrete table
+            increments[:, self._held] = 0.0
         self._apply(increments)
         contacts = self.physics.step(self.q_ref, self.dq_ref)
         return self._finish(contacts)

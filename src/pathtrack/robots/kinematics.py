@@ -59,6 +59,17 @@ class Kinematics:
         mujoco.mj_comPos(self.model, self.data)  # mj_jacSite needs cdof, which mj_comPos computes
         return self.readout.jacobian(self.data)
 
+    def end_point_null_joints(self, samples: int = 32, seed: int = 0, tolerance: float = 1e-9) -> tuple[int, ...]:
+        """The joints that cannot move the end point: their Jacobian column vanishes at ``samples`` random
+        configurations within the limits (e.g. the UR5's and the iiwa's last joint, whose axis the end point lies on).
+        A position-only reward never sees what they do (see ``env.held_joints``)."""
+        rng = np.random.default_rng(seed)
+        lower, upper = np.maximum(self.lower, -np.pi), np.minimum(self.upper, np.pi)
+        largest = np.zeros(self.spec.dof)
+        for _ in range(samples):
+            largest = np.maximum(largest, np.linalg.norm(self.jacobian(rng.uniform(lower, upper)), axis=0))
+        return tuple(int(j) for j in np.flatnonzero(largest < tolerance))
+
     def dls_step(self, q: Sequence[float], target: Sequence[float], damping: float = 1e-2) -> np.ndarray:
         """Damped-least-squares joint step towards ``target``: J^T (J J^T + damping^2 I)^-1 (target - p).
 
