@@ -53,3 +53,15 @@ def test_held_joints_bad_input_names_the_field_and_what_is_allowed():
         PathTrackingEnv({"robot": "ur5", "held_joints": (6,)})
     with pytest.raises(ConfigError, match="at least one must stay free"):
         PathTrackingEnv({"robot": "two_link", "control_mode": "position", "held_joints": (0, 1)})
+
+
+def test_the_deployment_contract_names_the_held_joints():
+    from pathtrack.config import load_run_config
+    from pathtrack.deploy.contract import build_contract, contract_markdown
+
+    held = load_run_config("ur5_any_path_sincos", ["env.held_joints=[5]"])
+    contract = build_contract(held, PathTrackingEnv(held.env))
+    assert contract["action"]["held_joints"] == [5]
+    assert "**held joints** [5]" in contract_markdown(contract, "actor.npz")
+    free = load_run_config("ur5_any_path_sincos")
+    assert "held_joints" not in build_contract(free, PathTrackingEnv(free.env))["action"]  # unchanged contracts

@@ -108,6 +108,8 @@ def build_contract(config: RunConfig, env, source: dict | None = None) -> dict:
         "reference_update": integration,
         "action_mode": action_mode,
     }
+    if getattr(cfg, "held_joints", ()):
+        action["held_joints"] = sorted(cfg.held_joints)  # their entries are ignored: apply 0, observe 0 as prev_action
     if action_mode == "residual":
         action["residual"] = {
             "scale": cfg.residual_scale,
@@ -210,6 +212,9 @@ def contract_markdown(contract: dict, policy_file: str) -> str:
         f"- shape {tuple(a['shape'])}, each entry in [{a['low']:g}, {a['high']:g}]: {a['meaning']};",
         f"- reference update: {a['reference_update']}.",
     ]
+    if a.get("held_joints"):
+        lines.append(f"- **held joints** {a['held_joints']} (0-based): the policy's entries for them are ignored; apply 0 "
+                     "there (and feed 0 back as their prev_action).")
     if a.get("residual"):
         lines.append(f"- **residual mode**: {a['residual']['command']} with residual_scale = {a['residual']['scale']:g}; "
                      f"a_ik is {a['residual']['ik']}.")
