@@ -56,6 +56,16 @@ def test_the_60_minute_ur5_tracker_was_trained_in_one_leg_at_a_quarter_update_pe
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
 
 
+def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths():
+    tracker = load_tracker("ur5_any_path_sincos_long")
+    training = tracker.shipped_benchmark["training"]
+    first = training["continued_from"]
+    assert first["run"].endswith("ur5_ap_sincos_v6_utd025_s18") and first["distribution"] == "any_path_v6"
+    assert training["distribution"] == tracker.env_config.path.sampler == "any_path_v7"  # v6 + long RRT paths
+    assert training["gradient_steps"] == 2 and training["num_envs"] == 8  # UTD 0.25 in both legs
+    assert training["total_wall_time_s"] == pytest.approx(training["wall_time_s"] + first["wall_time_s"])
+    assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
+
 def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
     tracker = load_tracker("ur5_any_path_sincos")
     config = tracker.env_config
@@ -69,7 +79,7 @@ def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_i
 
 
 @pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05",
-                                  "ur5_any_path_sincos_utd025"])
+                                  "ur5_any_path_sincos_utd025", "ur5_any_path_sincos_long"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])

@@ -18,6 +18,10 @@
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
 #       --curriculum-steps 100000 --distribution any_path_v6 --validation-paths 24 --out RUN
 # Held-out v1 1.37 / 4.22 / 9.40, v2 1.37 / 3.42 / 5.35, v3 1.55 / 3.04 / 4.46 mm (every accuracy target); paper's path 199 mm.
+# The shipped ur5_any_path_sincos_long is that 60-minute run continued 60 min on any_path_v7 (v6 + long fast RRT paths):
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
+#       --distribution any_path_v7 --init-from RUN --validation-paths 24 --out RUN2
+# Held-out v1 0.91 / 3.58 / 17.7, v2 0.94 / 3.22 / 4.07, v3 1.14 / 2.98 / 3.58 mm; paper's path 20.3 mm ("Session 19").
 name: ur5_any_path_sincos
 env:
   robot: ur5
