@@ -35,7 +35,7 @@ def test_the_log_reward_tracker_is_shipped_with_the_config_it_was_trained_with()
 def test_the_default_ur5_tracker_is_the_sincos_config_trained_two_hours_at_half_an_update_per_transition():
     from pathtrack.pretrained import default_tracker_name
 
-    assert default_tracker_name("ur5") == "ur5_any_path_sincos_utd05" and default_tracker_name("iiwa7") == "iiwa7_any_path"
+    assert default_tracker_name("ur5") == "ur5_any_path_sincos_utd05" and default_tracker_name("iiwa7") == "iiwa7_any_path_sincos"
     tracker = load_tracker("ur5_any_path_sincos_utd05")
     config = tracker.env_config
     assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
@@ -65,6 +65,23 @@ def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths
     assert training["gradient_steps"] == 2 and training["num_envs"] == 8  # UTD 0.25 in both legs
     assert training["total_wall_time_s"] == pytest.approx(training["wall_time_s"] + first["wall_time_s"])
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
+
+def test_the_default_iiwa_tracker_observes_sines_and_cosines_and_was_trained_in_one_60_minute_leg():
+    tracker = load_tracker("iiwa7_any_path_sincos")
+    config = tracker.env_config
+    assert config.robot == "iiwa7" and config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
+    training = tracker.shipped_benchmark["training"]
+    assert training["continued_from"] is None and training["gradient_steps"] == 2 and training["num_envs"] == 8
+    assert training["distribution"] == config.path.sampler == "any_path_v6"
+    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+    # The shipped numbers are what it does on the first held-out paths (as for the UR5 trackers below).
+    suite = load_suite("iiwa7", tracker.shipped_benchmark["suite"])
+    again = track_paths(benchmark_env(config), {"policy": ActorTracker(tracker.actor)}, suite.paths[:2])["policy"]
+    for row, shipped in zip(again, tracker.shipped_benchmark["per_path"]["policy"][:2]):
+        assert row["path"] == shipped["path"]
+        assert row["mean_tracking_error"] == pytest.approx(shipped["mean_tracking_error"], rel=1e-4)
+
 
 def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
     tracker = load_tracker("ur5_any_path_sincos")

@@ -1,6 +1,6 @@
 """Learned trackers ready to use: the shipped general (any-path) trackers, or one from a run directory.
 
-A shipped tracker is a folder beside this file (``ur5_any_path_sincos_utd05/``, ``iiwa7_any_path/``, ...) holding the
+A shipped tracker is a folder beside this file (``ur5_any_path_sincos_utd05/``, ``iiwa7_any_path_sincos/``, ...) holding the
 deterministic actor's weights (``actor.npz``, read by :class:`~pathtrack.training.numpy_policy.NumpyActor`,
 no torch needed), the run configuration it was trained with (``config.yaml``) and the held-out
 benchmark results it was shipped with (``benchmark.json``).
@@ -24,8 +24,10 @@ from pathtrack.training.numpy_policy import NumpyActor
 PRETRAINED_DIR = Path(__file__).parent
 #: The tracker ``pathtrack track --robot ROBOT`` uses when no ``--policy`` is given: for the UR5 since session 18
 #: ``ur5_any_path_sincos_utd05`` (``ur5_any_path_sincos``'s config, 120 min at 4 updates per 8-env step: more precise
-#: on validation and on held-out v2 / v3; ``ur5_any_path_sincos`` stays shipped, better on the paper's own path).
-DEFAULT_TRACKER = {"ur5": "ur5_any_path_sincos_utd05", "iiwa7": "iiwa7_any_path"}
+#: on validation and on held-out v2 / v3; ``ur5_any_path_sincos`` stays shipped, better on the paper's own path); for the
+#: iiwa 7 since session 19 ``iiwa7_any_path_sincos`` (sin/cos joint angles, log reward, 60 min at 2 updates per 8-env
+#: step: held-out v1 median 0.64 mm against ``iiwa7_any_path``'s 2.39, which stays shipped).
+DEFAULT_TRACKER = {"ur5": "ur5_any_path_sincos_utd05", "iiwa7": "iiwa7_any_path_sincos"}
 
 
 @dataclass(frozen=True)
