@@ -46,9 +46,10 @@ def any_path_v1(curriculum_episodes: int = 0) -> MixtureSampler:
 ANY_PATH_V2_EXTRA = {"rrt_long": 1.0}
 
 
-def _long_rrt_sampler() -> RRTSampler:
-    """Long RRT paths like the paper's: 0.5-1.1 m at peak speeds 0.1-0.22 m/s, half from a flying start."""
-    return RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.22), timings=("cruise", "flying_start"))
+def _long_rrt_sampler(speed: tuple[float, float] = (0.1, 0.22), **options) -> RRTSampler:
+    """Long RRT paths like the paper's: 0.5-1.1 m at peak speeds ``speed`` (m/s), half from a flying start;
+    ``options`` go to :class:`RRTSampler` (``arm_margin``, ``limits``)."""
+    return RRTSampler(length=(0.5, 1.1), speed=speed, timings=("cruise", "flying_start"), **options)
 
 
 def any_path_v2(curriculum_episodes: int = 0) -> MixtureSampler:
@@ -123,8 +124,8 @@ def any_path_v7(curriculum_episodes: int = 0) -> MixtureSampler:
     components = dict(any_path_v6().components)
     components["rrt_long"] = (
         ANY_PATH_V7_EXTRA["rrt_long"],
-        RRTSampler(length=(0.5, 1.1), speed=(0.1, 0.25), timings=("cruise", "flying_start"), arm_margin=ARM_CLEAR_MARGIN,
-                   limits=FeasibilityLimits(speed_fraction=LONG_RRT_SPEED_FRACTION)),
+        _long_rrt_sampler(speed=(0.1, 0.25), arm_margin=ARM_CLEAR_MARGIN,
+                          limits=FeasibilityLimits(speed_fraction=LONG_RRT_SPEED_FRACTION)),
     )
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
