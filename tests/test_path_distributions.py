@@ -311,3 +311,69 @@ def test_any_path_v7_adds_long_rrt_paths_fast_enough_for_the_papers_path():
     speed = np.linalg.norm(np.diff(path.points, axis=0), axis=1) / env.control_dt
     assert speed.max() <= 0.25 + 1e-9
     assert ik_walk(env.kinematics, path.points, env.joint_positions(), env.control_dt, long_rrt.limits).ok
+
+
+@pytest.mark.parametrize("robot", ["ur5", "iiwa7"])
+def test_joint_axis_of_the_base_is_vertical_through_the_base(robot):
+    env = _env(robot)
+    env.reset(seed=0)
+    for q in (env.joint_positions(), env.kinematics.spec.lower * 0.5):
+        anchor, axis = env.kinematics.joint_axis(q, 0)
+        np.testing.assert_allclose(axis, [0.0, 0.0, 1.0], atol=1e-12)  # both arms stand upright at the origin
+        np.testing.assert_allclose(anchor[:2], [0.0, 0.0], atol=1e-12)
+
+
+def _base_speeds(env, count, seed0=0):
+    """The IK walk's peak base speed (rad/s) on ``count`` draws of ``env``'s path source."""
+    from pathtrack.paths.distributions import FeasibilityLimits, ik_walk
+
+    peaks = []
+    for seed in range(seed0, seed0 + count):
+        env.reset(seed=seed)
+        walk = ik_walk(env.kinematics, env.path.points, env.joint_positions(), env.control_dt, FeasibilityLimits(speed_fraction=1.0))
+        assert walk.ok
+        peaks.append(np.abs(np.diff(walk.joint_path[:, 0])).max() / env.control_dt)
+    return np.array(peaks)
+
+
+def test_any_path_v8_adds_paths_past_the_base_axis_that_turn_the_base_fast():
+    from pathtrack.paths.distributions.registry import LONG_RRT_SPEED_FRACTION
+    from pathtrack.paths.sources import PathContext
+
+    v7, v8 = make_path_distribution("any_path_v7"), make_path_distribution("any_path_v8")
+    assert list(v8.components) == [*v7.components, "near_axis"]
+    assert [w for w, _ in v8.components.values()][:-1] == [w for w, _ in v7.components.values()]
+    near = v8.components["near_axis"][1]
+    assert near.limits.speed_fraction == LONG_RRT_SPEED_FRACTION
+    # The geometry passes through a waypoint 10-20 cm from the base axis (the whole curve: length 10 m; the start
+    # may itself lie closer, the home end point is 19 cm from it).
+    env = _env("ur5", reset_noise=0.2)
+    for seed in range(5):
+        env.reset(seed=seed)
+        context = PathContext(env.kinematics, env.joint_positions(), env.end_point(), env.control_dt)
+        curve, obstacles = near._geometry(np.random.default_rng(seed), 10.0, context)
+        world = curve + env.end_point()
+        assert obstacles == () and np.array_equal(curve[0], np.zeros(3))
+        assert np.hypot(world[:, 0], world[:, 1]).min() <= 0.2 + 1e-3
+    # Drawn through the environment: followable, from the end point, at most 0.3 m/s, and the base turns fast more
+    # often than on v7's splines from the same start poses (v7 rarely asks for it, the paper's UR5 path does).
+    env = _env("ur5", reset_noise=0.2, source=MixtureSampler({"near_axis": (1.0, near)}))
+    for seed in range(3):
+        env.reset(seed=seed)
+        path = env.path
+        assert path.name.startswith("near_axis") and np.array_equal(path.points[0], env.end_point())
+        assert np.linalg.norm(np.diff(path.points, axis=0), axis=1).max() / env.control_dt <= 0.3 + 1e-9
+    near_speeds = _base_speeds(env, 20)
+    spline_speeds = _base_speeds(_env("ur5", reset_noise=0.2, source=MixtureSampler({"spline": (1.0, v7.components["spline"][1])})), 20)
+    # The median draw is no faster (it may pass the axis heading at it); the tail is: base turns past 1 rad/s.
+    assert (near_speeds > 1.0).sum() >= 2 * (spline_speeds > 1.0).sum() + 2
+    assert near_speeds.max() > 1.2
+
+
+def test_near_axis_sampler_names_bad_settings():
+    from pathtrack.paths.distributions import NearAxisSampler
+
+    for kwargs, words in (({"axis_distance": (0.0, 0.1)}, "axis_distance"), ({"height": (0.1, -0.1)}, "height"),
+                          ({"turn_deg": 200.0}, "turn_deg"), ({"speed": (0.3, 0.1)}, "speed range")):
+        with pytest.raises(ValueError, match=words):
+            NearAxisSampler(**kwargs)

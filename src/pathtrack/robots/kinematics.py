@@ -59,6 +59,13 @@ class Kinematics:
         mujoco.mj_comPos(self.model, self.data)  # mj_jacSite needs cdof, which mj_comPos computes
         return self.readout.jacobian(self.data)
 
+    def joint_axis(self, q: Sequence[float], joint: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """A point on joint ``joint``'s axis and its unit direction, world frame, at ``q`` (joint 0: the base axis,
+        which an end point near it turns about fastest)."""
+        self._forward(q)
+        joint_id = self.readout.joint_ids[joint]
+        return self.data.xanchor[joint_id].copy(), self.data.xaxis[joint_id].copy()
+
     def end_point_null_joints(self, samples: int = 32, seed: int = 0, tolerance: float = 1e-9) -> tuple[int, ...]:
         """The joints that cannot move the end point: their Jacobian column vanishes at ``samples`` random
         configurations within the limits (e.g. the UR5's and the iiwa's last joint, whose axis the end point lies on).

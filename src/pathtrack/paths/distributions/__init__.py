@@ -8,6 +8,7 @@ from pathtrack.paths.distributions.feasibility import Feasibility, FeasibilityLi
 from pathtrack.paths.distributions.registry import PATH_DISTRIBUTIONS, make_path_distribution
 from pathtrack.paths.distributions.samplers import (
     MixtureSampler,
+    NearAxisSampler,
     PathSamplingError,
     RRTSampler,
     SamplerStats,
@@ -24,6 +25,7 @@ __all__ = [
     "Feasibility",
     "FeasibilityLimits",
     "MixtureSampler",
+    "NearAxisSampler",
     "PathSamplingError",
     "RRTSampler",
     "SamplerStats",

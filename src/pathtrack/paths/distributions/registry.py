@@ -12,7 +12,13 @@ from __future__ import annotations
 from typing import Callable
 
 from pathtrack.paths.distributions.feasibility import FeasibilityLimits
-from pathtrack.paths.distributions.samplers import JointSweepSampler, MixtureSampler, RRTSampler, ShapeSampler
+from pathtrack.paths.distributions.samplers import (
+    JointSweepSampler,
+    MixtureSampler,
+    NearAxisSampler,
+    RRTSampler,
+    ShapeSampler,
+)
 from pathtrack.paths.registry import register_path_sampler
 
 #: Shape weights of the training mixture ``any_path_v1`` (the held-out suite mixes them differently).
@@ -129,6 +135,26 @@ def any_path_v7(curriculum_episodes: int = 0) -> MixtureSampler:
     )
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
+#: ``any_path_v8``: v7 plus paths that swing past the base axis (``near_axis``, weight 8.0 of 20.5). A tracker's error
+#: rises with the base speed its path needs (``ur5_any_path_sincos_long`` on 150 v7 draws: median 3.6 mm where the
+#: IK's base peaks above 1.2 rad/s, 0.8 elsewhere; rank correlation 0.77), and v7 rarely asks for it: 3 % of its
+#: training draws, 0.2 % of their steps, turn the base faster than 1.2 rad/s (the paper's UR5 path: 15 of 100 steps).
+ANY_PATH_V8_EXTRA = {"near_axis": 8.0}
+
+
+def any_path_v8(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v7`` plus ``near_axis`` (:class:`NearAxisSampler`): splines through a point 10-20 cm from the base
+    axis, 0.3-1.0 m at peak speeds 0.15-0.3 m/s, ``cruise``, ``min_jerk`` or ``flying_start``, joints allowed up to
+    ``LONG_RRT_SPEED_FRACTION`` of their limits: the fast base turns the paper's UR5 path asks for."""
+    components = dict(any_path_v7().components)
+    components["near_axis"] = (
+        ANY_PATH_V8_EXTRA["near_axis"],
+        NearAxisSampler(timings=("cruise", "min_jerk", "flying_start"),
+                        limits=FeasibilityLimits(speed_fraction=LONG_RRT_SPEED_FRACTION)),
+    )
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -142,6 +168,7 @@ PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v5": any_path_v5,
     "any_path_v6": any_path_v6,
     "any_path_v7": any_path_v7,
+    "any_path_v8": any_path_v8,
     "lines_v1": lines_v1,
 }
 

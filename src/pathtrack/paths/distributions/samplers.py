@@ -204,6 +204,60 @@ class JointSweepSampler(ShapeSampler):
         return curve[:keep], ()
 
 
+class NearAxisSampler(ShapeSampler):
+    """Smooth paths that pass close to the base joint's axis, where the base must turn fastest.
+
+    An end point at distance r from the base axis moving across it at speed v asks the base for about v / r rad/s:
+    the paper's UR5 path passes 8-14 cm from the axis at 0.225 m/s and turns the base at 1.6 rad/s, a speed about
+    one training step in 600 of ``any_path_v7`` asks for. Each path is a cubic spline from the end point through a
+    waypoint ``axis_distance`` from the axis (at a random bearing, its height within ``height`` of the start) to a
+    goal beyond it (the heading turned by up to ``turn_deg``), cut at the drawn length; timed and checked by the IK
+    walk as every shape. The defaults put about one accepted path in five past 1.2 rad/s on the UR5 (the walk rejects
+    most that pass closer or faster as too fast: 6-16 cm at 0.1-0.3 m/s gave one in eight).
+    """
+
+    def __init__(self, length: tuple[float, float] = (0.3, 1.0), speed: tuple[float, float] = (0.15, 0.3),
+                 axis_distance: tuple[float, float] = (0.1, 0.2), height: tuple[float, float] = (-0.25, 0.1),
+                 turn_deg: float = 30.0, **kwargs) -> None:
+        super().__init__("line", length=length, speed=speed, **kwargs)
+        if not 0 < axis_distance[0] <= axis_distance[1]:
+            raise ValueError(f"near_axis sampler: axis_distance must be 0 < low <= high m, got {axis_distance}")
+        if not height[0] <= height[1]:
+            raise ValueError(f"near_axis sampler: height must be low <= high m, got {height}")
+        if not 0 <= turn_deg <= 180:
+            raise ValueError(f"near_axis sampler: turn_deg must lie in [0, 180], got {turn_deg}")
+        self.shape = "near_axis"
+        self.axis_distance = (float(axis_distance[0]), float(axis_distance[1]))
+        self.height = (float(height[0]), float(height[1]))
+        self.turn_deg = float(turn_deg)
+
+    def _geometry(self, rng: np.random.Generator, length: float, context: PathContext) -> tuple[np.ndarray, tuple]:
+        from scipy.interpolate import CubicSpline
+        from scipy.spatial.transform import Rotation
+
+        start = np.asarray(context.ee_start, dtype=float)
+        anchor, axis = context.kinematics.joint_axis(context.q_start, 0)
+        # A frame on the base axis: e1, e2 span the plane normal to it.
+        e1 = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(axis, e1)
+        bearing = rng.uniform(0.0, 2 * np.pi)
+        start_height = float(np.dot(start - anchor, axis))
+        near = (anchor + (start_height + rng.uniform(*self.height)) * axis
+                + rng.uniform(*self.axis_distance) * (np.cos(bearing) * e1 + np.sin(bearing) * e2))
+        leg = near - start
+        if np.linalg.norm(leg) < 0.05:
+            raise PathSamplingError("near_axis waypoint within 5 cm of the start")
+        heading = Rotation.from_rotvec(axis * np.radians(rng.uniform(-self.turn_deg, self.turn_deg))).apply(leg)
+        goal = near + heading / np.linalg.norm(heading) * max(length - np.linalg.norm(leg), 0.05)
+        waypoints = np.array([start, near, goal]) - start
+        chord = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))))
+        dense = CubicSpline(chord, waypoints, bc_type="natural")(np.linspace(0.0, chord[-1], 400))
+        arc = cumulative_arc_length(dense)
+        keep = int(np.searchsorted(arc, min(length, arc[-1]))) + 1
+        return dense[:keep], ()
+
+
 def _densify(waypoints: np.ndarray, n: int) -> np.ndarray:
     from pathtrack.paths.resample import resample_polyline
 
