@@ -158,3 +158,28 @@ def test_validation_paths_from_a_later_start_are_the_same_draws_further_on(capsy
     with pytest.raises(SystemExit) as stop:
         load_script("any_path_validation").main(["ur5_any_path_sincos", "--start", "-3"])
     assert stop.value.code == 2 and "--start must be >= 0" in capsys.readouterr().err
+
+
+def test_base_speed_script_splits_error_by_the_base_speed_the_ik_needs(tmp_path, capsys):
+    out = tmp_path / "speed.json"
+    script = load_script("any_path_base_speed")
+    assert script.main(["ur5_any_path_sincos", "--paths", "6", "--start", "0", "--threshold", "0.5", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    speeds = np.array(result["base_speed_rad_s"])
+    assert speeds.shape == (6,) and np.all(speeds > 0) and np.all(speeds < np.pi * 1.5)
+    row = result["trackers"]["ur5_any_path_sincos"]
+    errors = np.array(row["error_mm"])
+    fast = speeds > 0.5
+    assert row["fast"]["paths"] + row["other"]["paths"] == 6 and row["fast"]["paths"] == int(fast.sum())
+    assert 0 < fast.sum() < 6  # both groups (the median draw asks about 0.55 rad/s)
+    assert row["fast"]["median_mm"] == pytest.approx(np.median(errors[fast]))
+    assert row["other"]["max_mm"] == pytest.approx(errors[~fast].max())
+    # The same tracker scores the same paths as the validation script's per-path episodes would: 0 < error < 5 cm.
+    assert np.all((errors > 0) & (errors < 50))
+    assert "| ur5_any_path_sincos |" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as stop:
+        script.main(["ur5_any_path_sincos", "iiwa7_any_path_sincos", "--paths", "1"])
+    assert stop.value.code == 2 and "different arms" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:
+        script.main(["ur5_any_path_sincos", "--threshold", "0"])
+    assert stop.value.code == 2 and "--threshold" in capsys.readouterr().err
