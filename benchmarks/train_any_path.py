@@ -17,7 +17,8 @@ step count) on this run's configuration and distribution, for another ``--steps`
 buffer is not saved with a run, so the first ``--refill-steps`` transitions come from the loaded policy with
 no updates; the curriculum is off (the loaded run has finished its own). Step counts in ``curve.csv`` continue
 the loaded run's, and ``summary.json`` names the run it continued and that run's wall time, so the total
-training a tracker cost is on record.
+training a tracker cost is on record. ``--reseed N`` restarts the continued run's random streams (episodes,
+exploration, minibatches) from seed N: the same continuation repeated independently, to see what a seed moves.
 """
 
 from __future__ import annotations
@@ -59,11 +60,15 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--init-from", metavar="RUN", help="continue this run's model.zip (a train_any_path.py run directory)")
     ap.add_argument("--refill-steps", type=int, default=10_000,
                     help="with --init-from: transitions collected by the loaded policy before updates resume")
+    ap.add_argument("--reseed", type=int, default=None, metavar="N",
+                    help="with --init-from: restart the random streams from seed N (an independent repeat of the leg)")
     ap.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
                     help="config overrides, e.g. 'env.observation_terms=[joint_pos,joint_vel,target_delta]' (an ablation)")
     args = ap.parse_args(argv)
     if args.num_envs < 1:
         ap.error(f"--num-envs must be >= 1, got {args.num_envs}")
+    if args.reseed is not None and (not args.init_from or args.reseed < 0):
+        ap.error(f"--reseed takes a seed >= 0 and needs --init-from (a new run's seed is train.seed), got {args.reseed}")
 
     try:
         config = load_run_config(args.config, args.overrides)
@@ -90,6 +95,8 @@ def main(argv: list[str] | None = None) -> None:
     val_paths = validation_paths(config.env, args.distribution, args.validation_paths)
     if args.init_from:
         model, previous = continued_model(Path(args.init_from), env, args.refill_steps, ap.error)
+        if args.reseed is not None:
+            model.reseed(args.reseed)
         args.curriculum_steps = 0
     else:
         model, previous = FastSAC.from_config(config.sac, env, seed=config.train.seed), None
@@ -138,6 +145,7 @@ def main(argv: list[str] | None = None) -> None:
                                       "best_median_error": best, "sampler_stats": stats, "num_envs": args.num_envs,
                                       "gradient_steps": config.sac.gradient_steps,
                                       "distribution": args.distribution, "curriculum_steps": args.curriculum_steps,
+                                      "reseed": args.reseed,
                                       "continued_from": previous})
 
 

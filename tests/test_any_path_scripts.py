@@ -183,3 +183,30 @@ def test_base_speed_script_splits_error_by_the_base_speed_the_ik_needs(tmp_path,
     with pytest.raises(SystemExit) as stop:
         script.main(["ur5_any_path_sincos", "--threshold", "0"])
     assert stop.value.code == 2 and "--threshold" in capsys.readouterr().err
+
+
+def test_train_any_path_reseed_repeats_a_continuation_independently(tmp_path, capsys):
+    tiny = ["--num-envs", "2", "--validation-paths", "2", "sac.learning_starts=60", "sac.batch_size=16",
+            "sac.buffer_size=1000", "sac.hidden_sizes=[16,16]"]
+    script = load_script("train_any_path")
+    first = tmp_path / "first"
+    script.main(["--config", "ur5_any_path", "--out", str(first), "--steps", "120", "--eval-every", "120", *tiny])
+
+    def continued(name, *extra):
+        run = tmp_path / name
+        script.main(["--config", "ur5_any_path", "--out", str(run), "--steps", "120", "--eval-every", "120",
+                     "--init-from", str(first), "--refill-steps", "32", *extra, *tiny])
+        with open(run / "curve.csv") as fh:
+            row = list(csv.DictReader(fh))[-1]
+        return (float(row["train_return"]), float(row["median_error"])), json.loads((run / "summary.json").read_text())
+
+    plain, plain_summary = continued("plain")
+    again, _ = continued("again")
+    seeded, seeded_summary = continued("seeded", "--reseed", "7")
+    seeded_again, _ = continued("seeded_again", "--reseed", "7")
+    assert plain == again and seeded == seeded_again  # each is reproducible
+    assert seeded != plain  # a reseeded leg draws other episodes, noise and minibatches
+    assert plain_summary["reseed"] is None and seeded_summary["reseed"] == 7
+    with pytest.raises(SystemExit) as stop:
+        script.main(["--out", str(tmp_path / "new"), "--reseed", "3", *tiny])
+    assert stop.value.code == 2 and "--init-from" in capsys.readouterr().err

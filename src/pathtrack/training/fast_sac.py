@@ -593,6 +593,13 @@ class FastSAC:
             "ent_coef": float(alpha),
         }
 
+    def reseed(self, seed: int) -> None:
+        """Restart every random stream (episode seeds, exploration noise, minibatches) from ``seed``: a loaded model
+        continued after this is an independent repeat of the same continuation, not the loaded run's next draws."""
+        self.hyper["seed"] = int(seed)
+        self.gen = torch.Generator().manual_seed(int(seed))
+        self.rng = np.random.default_rng(seed)
+
     # --- the environment loop -----------------------------------------------------------------
     def _episode_seed(self, index: int) -> int:
         return int(np.random.SeedSequence([self.hyper["seed"], index]).generate_state(1)[0])
