@@ -32,10 +32,7 @@ def test_the_log_reward_tracker_is_shipped_with_the_config_it_was_trained_with()
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
 
 
-def test_the_default_ur5_tracker_is_the_sincos_config_trained_two_hours_at_half_an_update_per_transition():
-    from pathtrack.pretrained import default_tracker_name
-
-    assert default_tracker_name("ur5") == "ur5_any_path_sincos_utd05" and default_tracker_name("iiwa7") == "iiwa7_any_path_sincos"
+def test_the_session_18_ur5_tracker_is_the_sincos_config_trained_two_hours_at_half_an_update_per_transition():
     tracker = load_tracker("ur5_any_path_sincos_utd05")
     config = tracker.env_config
     assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
@@ -65,6 +62,22 @@ def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths
     assert training["gradient_steps"] == 2 and training["num_envs"] == 8  # UTD 0.25 in both legs
     assert training["total_wall_time_s"] == pytest.approx(training["wall_time_s"] + first["wall_time_s"])
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
+
+def test_the_default_ur5_tracker_continued_the_long_path_one_on_paths_past_the_base_axis():
+    from pathtrack.pretrained import default_tracker_name
+
+    assert default_tracker_name("ur5") == "ur5_any_path_sincos_near_axis" and default_tracker_name("iiwa7") == "iiwa7_any_path_sincos"
+    tracker = load_tracker("ur5_any_path_sincos_near_axis")
+    config = tracker.env_config
+    assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
+    training = tracker.shipped_benchmark["training"]
+    legs = [training, training["continued_from"], training["continued_from"]["continued_from"]]
+    assert [leg["distribution"] for leg in legs] == ["any_path_v8", "any_path_v7", "any_path_v6"]
+    assert legs[1]["run"].endswith("ur5_ap_sincos_v7_utd025_ft_s19") and legs[2]["continued_from"] is None
+    assert config.path.sampler == "any_path_v8" and training["gradient_steps"] == 2 and training["num_envs"] == 8
+    assert training["total_wall_time_s"] == pytest.approx(sum(leg["wall_time_s"] for leg in legs))
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+
 
 def test_the_default_iiwa_tracker_observes_sines_and_cosines_and_was_trained_in_one_60_minute_leg():
     tracker = load_tracker("iiwa7_any_path_sincos")
@@ -96,7 +109,8 @@ def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_i
 
 
 @pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05",
-                                  "ur5_any_path_sincos_utd025", "ur5_any_path_sincos_long"])
+                                  "ur5_any_path_sincos_utd025", "ur5_any_path_sincos_long",
+                                  "ur5_any_path_sincos_near_axis"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])

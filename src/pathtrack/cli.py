@@ -399,7 +399,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--path", required=True, help="path file: CSV with x,y,z,step columns (or .npz)")
     # Spelled out rather than read from pathtrack.pretrained.DEFAULT_TRACKER, which would load torch for --help.
     p.add_argument("--policy", default=None, help="a run directory or shipped tracker name "
-                   "(default: ur5_any_path_sincos_utd05 for ur5, iiwa7_any_path_sincos for iiwa7)")
+                   "(default: ur5_any_path_sincos_near_axis for ur5, iiwa7_any_path_sincos for iiwa7)")
     p.add_argument("--json", action="store_true", help='print {"policy": {metrics}, "jacobian_ik": {metrics}}')
     p.add_argument("--plot", default=None, metavar="FILE", help="write a plot of both tracks")
     p.add_argument("--video", default=None, metavar="FILE.mp4", help="render both episodes side by side (headless)")

@@ -22,6 +22,11 @@
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
 #       --distribution any_path_v7 --init-from RUN --validation-paths 24 --out RUN2
 # Held-out v1 0.91 / 3.58 / 17.7, v2 0.94 / 3.22 / 4.07, v3 1.14 / 2.98 / 3.58 mm; paper's path 20.3 mm ("Session 19").
+# The shipped ur5_any_path_sincos_near_axis (the UR5 default since session 20) is that run continued 60 min on any_path_v8
+# (v7 + paths that swing past the base axis, where the base turns fastest):
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
+#       --distribution any_path_v8 --init-from RUN2 --validation-paths 24 --out RUN3
+# Held-out v1 0.94 / 3.38 / 10.3, v2 0.95 / 2.81 / 4.91, v3 1.14 / 2.66 / 3.94 mm; paper's path 9.5 mm ("Session 20").
 name: ur5_any_path_sincos
 env:
   robot: ur5

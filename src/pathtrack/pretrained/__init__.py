@@ -22,12 +22,13 @@ from pathtrack.config import ConfigError, EnvConfig, RunConfig, load_run_config
 from pathtrack.training.numpy_policy import NumpyActor
 
 PRETRAINED_DIR = Path(__file__).parent
-#: The tracker ``pathtrack track --robot ROBOT`` uses when no ``--policy`` is given: for the UR5 since session 18
-#: ``ur5_any_path_sincos_utd05`` (``ur5_any_path_sincos``'s config, 120 min at 4 updates per 8-env step: more precise
-#: on validation and on held-out v2 / v3; ``ur5_any_path_sincos`` stays shipped, better on the paper's own path); for the
+#: The tracker ``pathtrack track --robot ROBOT`` uses when no ``--policy`` is given: for the UR5 since session 20
+#: ``ur5_any_path_sincos_near_axis`` (``ur5_any_path_sincos``'s config, 3 x 60 min at 2 updates per 8-env step on
+#: any_path_v6, v7, v8: the most precise UR5 tracker on validation and every held-out suite, and the first general
+#: tracker to hold the paper's own UR5 path as well as the single-path policy, 9.5 mm; the earlier ones stay shipped); for the
 #: iiwa 7 since session 19 ``iiwa7_any_path_sincos`` (sin/cos joint angles, log reward, 60 min at 2 updates per 8-env
 #: step: held-out v1 median 0.64 mm against ``iiwa7_any_path``'s 2.39, which stays shipped).
-DEFAULT_TRACKER = {"ur5": "ur5_any_path_sincos_utd05", "iiwa7": "iiwa7_any_path_sincos"}
+DEFAULT_TRACKER = {"ur5": "ur5_any_path_sincos_near_axis", "iiwa7": "iiwa7_any_path_sincos"}
 
 
 @dataclass(frozen=True)
