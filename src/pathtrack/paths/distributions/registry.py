@@ -135,10 +135,12 @@ def any_path_v7(curriculum_episodes: int = 0) -> MixtureSampler:
     )
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
+
 #: ``any_path_v8``: v7 plus paths that swing past the base axis (``near_axis``, weight 8.0 of 20.5). A tracker's error
 #: rises with the base speed its path needs (``ur5_any_path_sincos_long`` on 150 v7 draws: median 3.6 mm where the
 #: IK's base peaks above 1.2 rad/s, 0.8 elsewhere; rank correlation 0.77), and v7 rarely asks for it: 3 % of its
-#: training draws, 0.2 % of their steps, turn the base faster than 1.2 rad/s (the paper's UR5 path: 15 of 100 steps).
+#: training draws, 0.2 % of their steps, turn the base faster than 1.2 rad/s (the paper's UR5 path: 15 of 100 steps;
+#: v8: 10 % of draws, 0.9 % of steps).
 ANY_PATH_V8_EXTRA = {"near_axis": 8.0}
 
 

@@ -212,8 +212,8 @@ class NearAxisSampler(ShapeSampler):
     one training step in 600 of ``any_path_v7`` asks for. Each path is a cubic spline from the end point through a
     waypoint ``axis_distance`` from the axis (at a random bearing, its height within ``height`` of the start) to a
     goal beyond it (the heading turned by up to ``turn_deg``), cut at the drawn length; timed and checked by the IK
-    walk as every shape. The defaults put about one accepted path in five past 1.2 rad/s on the UR5 (the walk rejects
-    most that pass closer or faster as too fast: 6-16 cm at 0.1-0.3 m/s gave one in eight).
+    walk as every shape. The defaults put about one accepted path in six past 1.2 rad/s on the UR5 (22 of 120 draws; the
+    walk rejects most that pass closer or faster as too fast: 6-16 cm at 0.1-0.3 m/s gave one in eight).
     """
 
     def __init__(self, length: tuple[float, float] = (0.3, 1.0), speed: tuple[float, float] = (0.15, 0.3),
