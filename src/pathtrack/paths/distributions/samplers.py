@@ -197,11 +197,9 @@ class JointSweepSampler(ShapeSampler):
         u = np.linspace(0.0, 1.0, 400)[:, None]
         joints = (1 - u) ** 2 * q0 + 2 * u * (1 - u) * q1 + u**2 * q2
         curve = np.array([context.kinematics.position(q) for q in joints]) - context.kinematics.position(q0)
-        arc = cumulative_arc_length(curve)
-        if arc[-1] < 0.05:
+        if cumulative_arc_length(curve)[-1] < 0.05:
             raise PathSamplingError("joint sweep moves the end point less than 5 cm")
-        keep = int(np.searchsorted(arc, min(length, arc[-1]))) + 1
-        return curve[:keep], ()
+        return _cut_at_length(curve, length), ()
 
 
 class NearAxisSampler(ShapeSampler):
@@ -232,7 +230,6 @@ class NearAxisSampler(ShapeSampler):
         self.turn_deg = float(turn_deg)
 
     def _geometry(self, rng: np.random.Generator, length: float, context: PathContext) -> tuple[np.ndarray, tuple]:
-        from scipy.interpolate import CubicSpline
         from scipy.spatial.transform import Rotation
 
         start = np.asarray(context.ee_start, dtype=float)
@@ -250,12 +247,13 @@ class NearAxisSampler(ShapeSampler):
             raise PathSamplingError("near_axis waypoint within 5 cm of the start")
         heading = Rotation.from_rotvec(axis * np.radians(rng.uniform(-self.turn_deg, self.turn_deg))).apply(leg)
         goal = near + heading / np.linalg.norm(heading) * max(length - np.linalg.norm(leg), 0.05)
-        waypoints = np.array([start, near, goal]) - start
-        chord = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))))
-        dense = CubicSpline(chord, waypoints, bc_type="natural")(np.linspace(0.0, chord[-1], 400))
-        arc = cumulative_arc_length(dense)
-        keep = int(np.searchsorted(arc, min(length, arc[-1]))) + 1
-        return dense[:keep], ()
+        return _cut_at_length(shape_library.spline_through(np.array([start, near, goal]) - start), length), ()
+
+
+def _cut_at_length(curve: np.ndarray, length: float) -> np.ndarray:
+    """``curve`` (M, d) up to the first point at least ``length`` m along it (the whole curve if it is shorter)."""
+    arc = cumulative_arc_length(curve)
+    return curve[: int(np.searchsorted(arc, min(length, arc[-1]))) + 1]
 
 
 def _densify(waypoints: np.ndarray, n: int) -> np.ndarray:

@@ -70,6 +70,12 @@ def figure_eight(rng: np.random.Generator, length: float) -> np.ndarray:
     return _in_frame(unit * (length / unit_length), random_frame(rng))
 
 
+def spline_through(waypoints: np.ndarray, samples: int = DENSE) -> np.ndarray:
+    """A natural cubic spline through ``waypoints`` (K, 3), parametrised by chord length, at ``samples`` points."""
+    chord = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))))
+    return CubicSpline(chord, waypoints, bc_type="natural")(np.linspace(0.0, chord[-1], samples))
+
+
 def spline(rng: np.random.Generator, length: float) -> np.ndarray:
     """A cubic spline through 3-5 random waypoints (each turn at most 100 degrees), scaled to ``length`` m."""
     n = int(rng.integers(3, 6))
@@ -82,9 +88,7 @@ def spline(rng: np.random.Generator, length: float) -> np.ndarray:
         axis /= np.linalg.norm(axis)
         direction = Rotation.from_rotvec(axis * rng.uniform(0.0, math.radians(100))).apply(direction)
         points.append(points[-1] + direction * rng.uniform(0.5, 1.5))
-    waypoints = np.array(points)
-    chord = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))))
-    dense = CubicSpline(chord, waypoints, bc_type="natural")(np.linspace(0.0, chord[-1], DENSE))
+    dense = spline_through(np.array(points))
     dense_length = float(np.linalg.norm(np.diff(dense, axis=0), axis=1).sum())
     return dense * (length / dense_length)
 
