@@ -174,7 +174,7 @@ def test_base_speed_script_splits_error_by_the_base_speed_the_ik_needs(tmp_path,
     assert 0 < fast.sum() < 6  # both groups (the median draw asks about 0.55 rad/s)
     assert row["fast"]["median_mm"] == pytest.approx(np.median(errors[fast]))
     assert row["other"]["max_mm"] == pytest.approx(errors[~fast].max())
-    # The same tracker scores the same paths as the validation script's per-path episodes would: 0 < error < 5 cm.
+    # A trained tracker's average errors on these draws: above zero, well under 5 cm.
     assert np.all((errors > 0) & (errors < 50))
     assert "| ur5_any_path_sincos |" in capsys.readouterr().out
     with pytest.raises(SystemExit) as stop:
