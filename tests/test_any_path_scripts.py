@@ -210,3 +210,26 @@ def test_train_any_path_reseed_repeats_a_continuation_independently(tmp_path, ca
     with pytest.raises(SystemExit) as stop:
         script.main(["--out", str(tmp_path / "new"), "--reseed", "3", *tiny])
     assert stop.value.code == 2 and "--init-from" in capsys.readouterr().err
+
+
+def test_contact_script_scores_the_same_draw_with_and_without_the_obstacle_its_links_touch(tmp_path, capsys):
+    out = tmp_path / "contact.json"
+    script = load_script("any_path_contact")
+    # Validation draw 24 is an RRT scene whose links touch an obstacle (v4); draw 25 a line with no obstacles.
+    assert script.main(["ur5_any_path_sincos_60min", "--start", "24", "--paths", "2", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    drawn, followable = result["per_path"]["as_drawn"], result["per_path"]["followable"]
+    assert [r["path"] for r in drawn] == [r["path"] for r in followable]  # the same paths, only the scenes differ
+    assert result["touched"] == [24]
+    touch, kept = drawn[0], followable[0]
+    assert touch["obstacles"] > kept["obstacles"]
+    for tracker in ("policy", "jacobian_ik"):
+        assert touch[tracker]["contact_steps"] > 0 and kept[tracker]["contact_steps"] == 0
+    # The touch costs the Jacobian IK centimetres on a path it follows at under a millimetre without it.
+    assert touch["jacobian_ik"]["error_mm"] > 10 * kept["jacobian_ik"]["error_mm"] and kept["jacobian_ik"]["error_mm"] < 1.0
+    assert drawn[1] == followable[1]  # no obstacle in either scene: the same episode
+    assert result["summary_touched"]["jacobian_ik"]["as_drawn"]["max_mm"] == pytest.approx(touch["jacobian_ik"]["error_mm"])
+    assert "| 24 | rrt_" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as stop:
+        script.main(["no_such_tracker"])
+    assert stop.value.code == 2 and "no_such_tracker" in capsys.readouterr().err
