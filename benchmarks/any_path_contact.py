@@ -11,14 +11,13 @@ same path's without the touch. (Held-out v1 path ``026`` is such a scene; traini
 from __future__ import annotations
 
 import argparse
-import json
 
 import numpy as np
 
 from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import ConfigError
 from pathtrack.envs.sampled_path import VALIDATION_SEED, benchmark_env, validation_paths
-from pathtrack.evaluation import run_episode
+from pathtrack.evaluation.benchmark import track_paths
 from pathtrack.pretrained import ActorTracker, load_tracker
 from pathtrack.storage import write_json
 
@@ -26,14 +25,12 @@ SCENES = {"as_drawn": "any_path_v4", "followable": "any_path_v6"}
 
 
 def score(env, trackers: dict, paths) -> list[dict]:
-    rows = []
-    for path in paths:
-        row = {"path": path.name, "obstacles": len(path.obstacles or ())}
-        for name, tracker in trackers.items():
-            m = run_episode(env, tracker, seed=0, options={"path": path}).metrics()
-            row[name] = {"error_mm": 1e3 * m["mean_tracking_error"], "contact_steps": int(m["contact_steps"])}
-        rows.append(row)
-    return rows
+    """Per path: its obstacle count and, per tracker, the average error (mm) and the steps in contact."""
+    per_tracker = track_paths(env, trackers, paths)
+    return [{"path": path.name, "obstacles": len(path.obstacles or ()),
+             **{name: {"error_mm": 1e3 * rows[i]["mean_tracking_error"], "contact_steps": int(rows[i]["contact_steps"])}
+                for name, rows in per_tracker.items()}}
+            for i, path in enumerate(paths)]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -65,19 +62,19 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {args.start + i} | {a['path']} | {a['obstacles']} / {b['obstacles']} | "
               + " | ".join(f"{a[t]['error_mm']:.1f} ({a[t]['contact_steps']}) | {b[t]['error_mm']:.1f} ({b[t]['contact_steps']})"
                            for t in trackers) + " |")
-    summary = {}
-    for t in trackers:
-        summary[t] = {scene: {"median_mm": float(np.median([rows[i][t]["error_mm"] for i in touched])) if touched else None,
-                              "max_mm": float(max(rows[i][t]["error_mm"] for i in touched)) if touched else None}
-                      for scene, rows in scenes.items()}
+    summary = {t: {scene: {"median_mm": None, "max_mm": None} for scene in scenes} for t in trackers}
     if touched:
+        for t in trackers:
+            for scene, rows in scenes.items():
+                errors = [rows[i][t]["error_mm"] for i in touched]
+                summary[t][scene] = {"median_mm": float(np.median(errors)), "max_mm": float(max(errors))}
         print("\ntouched draws, median / max (mm): " + "; ".join(
             f"{t} as drawn {s['as_drawn']['median_mm']:.1f} / {s['as_drawn']['max_mm']:.1f}, followable "
             f"{s['followable']['median_mm']:.1f} / {s['followable']['max_mm']:.1f}" for t, s in summary.items()))
     if args.json:
         write_json(args.json, {"tracker": learned.name, "start": args.start, "paths": args.paths,
-                                      "distributions": SCENES, "touched": [args.start + i for i in touched],
-                                      "summary_touched": summary, "per_path": scenes})
+                               "distributions": SCENES, "touched": [args.start + i for i in touched],
+                               "summary_touched": summary, "per_path": scenes})
     return 0
 
 
