@@ -14,6 +14,10 @@ numbers has not seen the held-out suite, which stays for judging the chosen trac
 draws, so on those draws each run's score is the best of its evaluations, an optimistic number (the
 UR5 default's p95 was 1.66 mm there and 5.31 mm on the next 72 draws). ``--start K`` scores on draws K, K + 1, ...
 instead: with K at least the runs' ``--validation-paths``, paths no checkpoint was chosen on.
+
+``--ik-trackable 0.005`` keeps only the draws the Jacobian IK follows within 5 mm (average error and final
+distance), the held-out suite's own check: for distributions whose scenes can jam any tracker, such as
+``rrt_touch_v1`` (a link touching an obstacle), so that the remaining error is the tracker's and not the scene's.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ import json
 
 import numpy as np
 
+from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import ConfigError
 from pathtrack.envs.sampled_path import VALIDATION_SEED, benchmark_env, validation_paths
 from pathtrack.evaluation import run_episode
@@ -46,6 +51,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--paths", type=int, default=12)
     ap.add_argument("--start", type=int, default=0, help="the first validation draw (default 0; past the runs' "
                     "--validation-paths: paths no checkpoint was chosen on)")
+    ap.add_argument("--ik-trackable", type=float, metavar="METRES",
+                    help="keep only the draws the Jacobian IK follows within this average error and final distance")
     ap.add_argument("--json", metavar="FILE")
     args = ap.parse_args(argv)
     try:
@@ -55,15 +62,27 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(str(err))
     if args.start < 0 or args.paths < 1:
         ap.error(f"--start must be >= 0 and --paths >= 1, not --start {args.start} --paths {args.paths}")
+    if args.ik_trackable is not None and not args.ik_trackable > 0:
+        ap.error(f"--ik-trackable must be a positive distance in metres, not {args.ik_trackable}")
     robots = {t.env_config.robot for t in trackers}
     if len(robots) != 1:
         ap.error(f"the trackers are for different arms ({', '.join(sorted(map(str, robots)))}); compare one arm at a time")
     config = trackers[0].env_config
     paths = validation_paths(config, args.distribution, args.paths, start=args.start)
+    draws = list(range(args.start, args.start + args.paths))
+    kept_note = ""
+    if args.ik_trackable is not None:
+        ik_env = benchmark_env(config)
+        ik = [run_episode(ik_env, JacobianIKTracker(), seed=0, options={"path": p}).metrics() for p in paths]
+        kept = [i for i, m in enumerate(ik) if max(m["mean_tracking_error"], m["final_distance"]) <= args.ik_trackable]
+        if not kept:
+            ap.error(f"the Jacobian IK follows none of the {args.paths} draws within {args.ik_trackable} m")
+        paths, draws = [paths[i] for i in kept], [draws[i] for i in kept]
+        kept_note = f", {len(kept)} of them followed by the Jacobian IK within {1e3 * args.ik_trackable:g} mm"
     paper = default_path(config.robot)
     first = VALIDATION_SEED + args.start
-    print(f"{config.robot}: {args.paths} validation paths of {args.distribution} (seeds {first}..{first + args.paths - 1}, from home) "
-          f"and the paper's path ({paper.n_points} points); errors in mm")
+    print(f"{config.robot}: {args.paths} validation paths of {args.distribution} (seeds {first}..{first + args.paths - 1}, from home"
+          f"{kept_note}) and the paper's path ({paper.n_points} points); errors in mm")
     print("| tracker | validation median | p95 | max | final median | paper path: avg error | final |")
     print("|---|---:|---:|---:|---:|---:|---:|")
     out = {}
@@ -79,7 +98,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         from pathtrack.storage import write_json
 
-        write_json(args.json, {"distribution": args.distribution, "paths": args.paths, "start": args.start, "results": out})
+        write_json(args.json, {"distribution": args.distribution, "paths": args.paths, "start": args.start,
+                               "ik_trackable_m": args.ik_trackable, "draws": draws, "results": out})
     return 0
 
 

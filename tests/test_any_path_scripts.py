@@ -233,3 +233,19 @@ def test_contact_script_scores_the_same_draw_with_and_without_the_obstacle_its_l
     with pytest.raises(SystemExit) as stop:
         script.main(["no_such_tracker"])
     assert stop.value.code == 2 and "no_such_tracker" in capsys.readouterr().err
+
+
+def test_validation_can_keep_only_the_draws_the_jacobian_ik_follows(tmp_path, capsys):
+    out, full = tmp_path / "kept.json", tmp_path / "all.json"
+    script = load_script("any_path_validation")
+    common = ["ur5_any_path_sincos", "--distribution", "any_path_v4", "--start", "24", "--paths", "3"]
+    assert script.main([*common, "--ik-trackable", "0.005", "--json", str(out)]) == 0
+    assert "followed by the Jacobian IK within 5 mm" in capsys.readouterr().out
+    assert script.main([*common, "--json", str(full)]) == 0
+    kept, every = json.loads(out.read_text()), json.loads(full.read_text())
+    # Draw 24 is an RRT scene whose links pass through an obstacle: the IK itself is pushed ~0.1 m off the path.
+    assert every["draws"] == [24, 25, 26] and kept["draws"] == [25, 26] and kept["ik_trackable_m"] == 0.005
+    assert kept["results"]["ur5_any_path_sincos"]["validation"]["max_error"] <= every["results"]["ur5_any_path_sincos"]["validation"]["max_error"]
+    with pytest.raises(SystemExit) as stop:
+        script.main([*common, "--ik-trackable", "0"])
+    assert stop.value.code == 2 and "--ik-trackable must be a positive distance" in capsys.readouterr().err

@@ -377,3 +377,30 @@ def test_near_axis_sampler_names_bad_settings():
                           ({"turn_deg": 200.0}, "turn_deg"), ({"speed": (0.3, 0.1)}, "speed range")):
         with pytest.raises(ValueError, match=words):
             NearAxisSampler(**kwargs)
+
+
+def test_any_path_v9_adds_rrt_scenes_where_a_link_touches_an_obstacle_lightly():
+    from pathtrack.paths.distributions import RRTSampler, ik_walk
+    from pathtrack.paths.distributions.feasibility import arm_obstacle_clearance
+    from pathtrack.paths.distributions.registry import LIGHT_TOUCH_DEPTH
+
+    v8, v9 = make_path_distribution("any_path_v8"), make_path_distribution("any_path_v9")
+    assert list(v9.components) == [*v8.components, "rrt_touch"]
+    assert [w for w, _ in v9.components.values()][:-1] == [w for w, _ in v8.components.values()]
+    touch = v9.components["rrt_touch"][1]
+    assert touch.touch_depth == LIGHT_TOUCH_DEPTH and touch.arm_margin is None
+    assert list(make_path_distribution("rrt_touch_v1").components) == ["rrt_touch"]
+    # Every scene it hands out has a link touching an obstacle (clearance < 0) and none overlapped deeper than the
+    # depth; a draw with no light touch is redrawn and counted.
+    env = _env("ur5", source=MixtureSampler({"rrt_touch": (1.0, touch)}, simple=()))
+    for seed in range(3):
+        env.reset(seed=seed)
+        path = env.path
+        walk = ik_walk(env.kinematics, path.points, env.joint_positions(), env.control_dt)
+        clearance = arm_obstacle_clearance(env.kinematics, walk.joint_path, path.obstacles)
+        assert path.name.startswith("rrt") and len(path.obstacles) >= 1
+        assert clearance.min() < 0 and (clearance >= -LIGHT_TOUCH_DEPTH).all()
+    assert touch.stats.accepted == 3 and touch.stats.rejected["no_light_touch"] > 0
+    for kwargs in ({"touch_depth": 0.0}, {"touch_depth": 0.2}, {"touch_depth": 0.02, "arm_margin": 0.04}):
+        with pytest.raises(ValueError, match="touch_depth"):
+            RRTSampler(**kwargs)

@@ -157,6 +157,34 @@ def any_path_v8(curriculum_episodes: int = 0) -> MixtureSampler:
     return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
 
 
+#: Link-obstacle overlap (m, along the IK walk, a lower bound) that ``rrt_touch`` scenes keep: held-out v1's one
+#: contact path (``026``, an obstacle the links overlap by 1.85 cm) is followed by the Jacobian IK at 3 mm, where
+#: deeper overlaps (the other v4 validation scenes: 3.7-9.8 cm) throw the IK itself 12-96 mm off.
+LIGHT_TOUCH_DEPTH = 0.025
+#: ``any_path_v9``: v8 plus ``rrt_touch`` (weight 1.0 of 21.5): v4's RRT paths whose scene keeps only obstacles a
+#: link touches lightly (overlap up to ``LIGHT_TOUCH_DEPTH``), at least one of them. Since v6 training never shows
+#: a touch, and a touch throws a learned tracker further than it throws the IK (session 21, docs/any-path.md).
+ANY_PATH_V9_EXTRA = {"rrt_touch": 1.0}
+
+
+def _touch_rrt_sampler() -> RRTSampler:
+    """v4's RRT paths (0.25-0.5 m, 0.05-0.15 m/s) in scenes where a link touches an obstacle lightly."""
+    return RRTSampler(touch_depth=LIGHT_TOUCH_DEPTH, max_tries=160)
+
+
+def any_path_v9(curriculum_episodes: int = 0) -> MixtureSampler:
+    """``any_path_v8`` plus ``rrt_touch``: RRT paths whose links touch an obstacle by at most ``LIGHT_TOUCH_DEPTH``
+    along the IK walk (obstacles overlapped more leave the scene; a draw with no touch is redrawn)."""
+    components = dict(any_path_v8().components)
+    components["rrt_touch"] = (ANY_PATH_V9_EXTRA["rrt_touch"], _touch_rrt_sampler())
+    return MixtureSampler(components, curriculum_episodes=curriculum_episodes)
+
+
+def rrt_touch_v1(curriculum_episodes: int = 0) -> MixtureSampler:
+    """Only ``any_path_v9``'s ``rrt_touch`` scenes: what a choice of tracker for light contact is made on."""
+    return MixtureSampler({"rrt_touch": (1.0, _touch_rrt_sampler())}, simple=(), curriculum_episodes=curriculum_episodes)
+
+
 def lines_v1(curriculum_episodes: int = 0) -> MixtureSampler:
     """Straight lines only, minimum-jerk timing (the simplest distribution: a reach along a line)."""
     return MixtureSampler({"line": (1.0, ShapeSampler("line", timings=("min_jerk",)))}, curriculum_episodes=curriculum_episodes)
@@ -171,6 +199,8 @@ PATH_DISTRIBUTIONS: dict[str, Callable[[], MixtureSampler]] = {
     "any_path_v6": any_path_v6,
     "any_path_v7": any_path_v7,
     "any_path_v8": any_path_v8,
+    "any_path_v9": any_path_v9,
+    "rrt_touch_v1": rrt_touch_v1,
     "lines_v1": lines_v1,
 }
 

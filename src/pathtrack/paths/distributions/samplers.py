@@ -65,6 +65,7 @@ class ShapeSampler:
         max_tries: int = 40,
         limits: FeasibilityLimits = FeasibilityLimits(),
         arm_margin: float | None = None,
+        touch_depth: float | None = None,
     ) -> None:
         if shape not in shape_library.SHAPES:
             raise ValueError(f"unknown path shape {shape!r}; valid: {sorted(shape_library.SHAPES)}")
@@ -84,6 +85,12 @@ class ShapeSampler:
         if arm_margin is not None and not arm_margin >= 0:
             raise ValueError(f"{shape} sampler: arm_margin must be None (links unchecked) or >= 0 m, got {arm_margin}")
         self.arm_margin = arm_margin  # obstacles nearer (m) a link along the IK walk are left out of the scene
+        if touch_depth is not None and not (0 < touch_depth <= 0.1 and arm_margin is None):
+            raise ValueError(f"{shape} sampler: touch_depth must be None or in (0, 0.1] m, without arm_margin; "
+                             f"got touch_depth={touch_depth}, arm_margin={arm_margin}")
+        # Light-touch scenes: obstacles a link overlaps by more than touch_depth (m) along the IK walk leave the
+        # scene, and a draw is kept only if a link still touches one that stays (clearance < 0).
+        self.touch_depth = touch_depth
         self.speed_scale = 1.0  # a curriculum lowers the top of the speed range (see MixtureSampler.set_progress)
         self.stats = SamplerStats()
 
@@ -117,6 +124,14 @@ class ShapeSampler:
             kept = tuple(o for o, c in zip(obstacles, clearance) if c >= self.arm_margin)
             self.stats.obstacles_removed += len(obstacles) - len(kept)
             obstacles = kept
+        if self.touch_depth is not None:
+            clearance = arm_obstacle_clearance(context.kinematics, walk.joint_path, obstacles)
+            light = clearance >= -self.touch_depth
+            if not np.any(light & (clearance < 0)):
+                self.stats.rejected["no_light_touch"] += 1
+                return None
+            self.stats.obstacles_removed += int(np.sum(~light))
+            obstacles = tuple(o for o, keep in zip(obstacles, light) if keep)
         self.stats.accepted += 1
         name = f"{self.shape}_{timing}_{length:.2f}m_{speed:.2f}mps"
         return DesiredPath.one_point_per_step(points, name=name, obstacles=obstacles)
