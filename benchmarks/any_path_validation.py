@@ -36,12 +36,21 @@ from pathtrack.paths.distributions import make_path_distribution
 from pathtrack.pretrained import ActorTracker, load_tracker
 
 def score(env, tracker, paths) -> dict:
-    metrics = [run_episode(env, tracker, seed=0, options={"path": p}).metrics() for p in paths]
+    return summarize([run_episode(env, tracker, seed=0, options={"path": p}).metrics() for p in paths])
+
+
+def summarize(metrics: list[dict]) -> dict:
     errors = np.array([m["mean_tracking_error"] for m in metrics])
     finals = np.array([m["final_distance"] for m in metrics])
     return {"median_error": float(np.median(errors)), "mean_error": float(np.mean(errors)),
             "p95_error": float(np.percentile(errors, 95)),
             "max_error": float(errors.max()), "median_final": float(np.median(finals))}
+
+
+def table_row(name: str, val: dict, on_paper: dict) -> str:
+    return (f"| {name} | {1e3 * val['median_error']:.2f} | {1e3 * val['p95_error']:.2f} | {1e3 * val['max_error']:.2f} "
+            f"| {1e3 * val['median_final']:.2f} | {1e3 * on_paper['mean_tracking_error']:.2f} "
+            f"| {1e3 * on_paper['final_distance']:.2f} |")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -77,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
         kept = [i for i, m in enumerate(ik) if max(m["mean_tracking_error"], m["final_distance"]) <= args.ik_trackable]
         if not kept:
             ap.error(f"the Jacobian IK follows none of the {args.paths} draws within {args.ik_trackable} m")
-        paths, draws = [paths[i] for i in kept], [draws[i] for i in kept]
+        paths, draws, ik = [paths[i] for i in kept], [draws[i] for i in kept], [ik[i] for i in kept]
         kept_note = f", {len(kept)} of them followed by the Jacobian IK within {1e3 * args.ik_trackable:g} mm"
     paper = default_path(config.robot)
     first = VALIDATION_SEED + args.start
@@ -92,9 +101,13 @@ def main(argv: list[str] | None = None) -> int:
         on_paper = run_episode(env, ActorTracker(tracker.actor), seed=0, options={"path": paper}).metrics()
         out[run] = {"validation": val, "paper_path": {"mean_tracking_error": on_paper["mean_tracking_error"],
                                                       "final_distance": on_paper["final_distance"]}}
-        print(f"| {run} | {1e3 * val['median_error']:.2f} | {1e3 * val['p95_error']:.2f} | {1e3 * val['max_error']:.2f} "
-              f"| {1e3 * val['median_final']:.2f} | {1e3 * on_paper['mean_tracking_error']:.2f} "
-              f"| {1e3 * on_paper['final_distance']:.2f} |")
+        print(table_row(run, val, on_paper))
+    if args.ik_trackable is not None:  # the baseline on the draws it was kept for, beside the trackers
+        val = summarize(ik)
+        on_paper = run_episode(ik_env, JacobianIKTracker(), seed=0, options={"path": paper}).metrics()
+        out["jacobian_ik"] = {"validation": val, "paper_path": {"mean_tracking_error": on_paper["mean_tracking_error"],
+                                                                "final_distance": on_paper["final_distance"]}}
+        print(table_row("jacobian_ik", val, on_paper))
     if args.json:
         from pathtrack.storage import write_json
 

@@ -246,6 +246,9 @@ def test_validation_can_keep_only_the_draws_the_jacobian_ik_follows(tmp_path, ca
     # Draw 24 is an RRT scene whose links pass through an obstacle: the IK itself is pushed ~0.1 m off the path.
     assert every["draws"] == [24, 25, 26] and kept["draws"] == [25, 26] and kept["ik_trackable_m"] == 0.005
     assert kept["results"]["ur5_any_path_sincos"]["validation"]["max_error"] <= every["results"]["ur5_any_path_sincos"]["validation"]["max_error"]
+    # The baseline it filtered with is reported beside the tracker, within the bound on every kept draw.
+    ik = kept["results"]["jacobian_ik"]["validation"]
+    assert 0 < ik["median_error"] <= ik["max_error"] <= 0.005 and "jacobian_ik" not in every["results"]
     with pytest.raises(SystemExit) as stop:
         script.main([*common, "--ik-trackable", "0"])
     assert stop.value.code == 2 and "--ik-trackable must be a positive distance" in capsys.readouterr().err
