@@ -64,6 +64,17 @@ def test_the_60_minute_ur5_tracker_with_paths_past_the_base_axis_was_trained_in_
     assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
 
+def test_the_light_touch_ur5_tracker_was_trained_in_one_60_minute_leg_on_v9():
+    tracker = load_tracker("ur5_any_path_sincos_touch_60min")
+    config = tracker.env_config
+    assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
+    training = tracker.shipped_benchmark["training"]
+    assert training["continued_from"] is None and training["gradient_steps"] == 2 and training["num_envs"] == 8
+    assert training["distribution"] == config.path.sampler == "any_path_v9"  # v8 + scenes a link touches lightly
+    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60  # the 60-minute aim
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+
+
 def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths():
     tracker = load_tracker("ur5_any_path_sincos_long")
     training = tracker.shipped_benchmark["training"]
@@ -121,7 +132,8 @@ def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_i
 
 @pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05",
                                   "ur5_any_path_sincos_utd025", "ur5_any_path_sincos_long",
-                                  "ur5_any_path_sincos_near_axis", "ur5_any_path_sincos_60min"])
+                                  "ur5_any_path_sincos_near_axis", "ur5_any_path_sincos_60min",
+                                  "ur5_any_path_sincos_touch_60min"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])

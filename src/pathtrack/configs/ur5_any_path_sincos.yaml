@@ -27,6 +27,11 @@
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
 #       --distribution any_path_v8 --init-from RUN2 --validation-paths 24 --out RUN3
 # Held-out v1 0.94 / 3.38 / 10.3, v2 0.95 / 2.81 / 4.91, v3 1.14 / 2.66 / 3.94 mm; paper's path 9.5 mm ("Session 20").
+# The shipped ur5_any_path_sincos_touch_60min (session 22) is one 60-minute leg from scratch on any_path_v9 (v8 + RRT
+# scenes where a link touches an obstacle lightly):
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos --minutes 60 --num-envs 8 --gradient-steps 2 \
+#       --curriculum-steps 100000 --distribution any_path_v9 --validation-paths 24 --out RUN
+# Held-out v1 1.31 / 3.97 / 7.27, v2 1.35 / 3.75 / 4.07, v3 1.29 / 4.17 / 5.49 mm (every target); paper's path 8.8 mm.
 name: ur5_any_path_sincos
 env:
   robot: ur5
