@@ -31,12 +31,13 @@ from pathtrack.baselines import JacobianIKTracker
 from pathtrack.config import ConfigError
 from pathtrack.envs.sampled_path import VALIDATION_SEED, benchmark_env, validation_paths
 from pathtrack.evaluation import run_episode
+from pathtrack.evaluation.benchmark import track_paths
 from pathtrack.paths import default_path
 from pathtrack.paths.distributions import make_path_distribution
 from pathtrack.pretrained import ActorTracker, load_tracker
 
 def score(env, tracker, paths) -> dict:
-    return summarize([run_episode(env, tracker, seed=0, options={"path": p}).metrics() for p in paths])
+    return summarize(track_paths(env, {"tracker": tracker}, paths)["tracker"])
 
 
 def summarize(metrics: list[dict]) -> dict:
@@ -82,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     kept_note = ""
     if args.ik_trackable is not None:
         ik_env = benchmark_env(config)
-        ik = [run_episode(ik_env, JacobianIKTracker(), seed=0, options={"path": p}).metrics() for p in paths]
+        ik = track_paths(ik_env, {"jacobian_ik": JacobianIKTracker()}, paths)["jacobian_ik"]
         kept = [i for i, m in enumerate(ik) if max(m["mean_tracking_error"], m["final_distance"]) <= args.ik_trackable]
         if not kept:
             ap.error(f"the Jacobian IK follows none of the {args.paths} draws within {args.ik_trackable} m")

@@ -53,24 +53,17 @@ def test_the_60_minute_ur5_tracker_was_trained_in_one_leg_at_a_quarter_update_pe
     assert tracker.actor.obs_dim == benchmark_env(tracker.env_config).observation_space.shape[0]
 
 
-def test_the_60_minute_ur5_tracker_with_paths_past_the_base_axis_was_trained_in_one_leg_on_v8():
-    tracker = load_tracker("ur5_any_path_sincos_60min")
+@pytest.mark.parametrize("name, distribution", [
+    ("ur5_any_path_sincos_60min", "any_path_v8"),  # with paths past the base axis
+    ("ur5_any_path_sincos_touch_60min", "any_path_v9"),  # v8 + scenes a link touches lightly
+])
+def test_the_60_minute_ur5_trackers_on_v8_and_v9_were_trained_in_one_leg(name, distribution):
+    tracker = load_tracker(name)
     config = tracker.env_config
     assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
     training = tracker.shipped_benchmark["training"]
     assert training["continued_from"] is None and training["gradient_steps"] == 2 and training["num_envs"] == 8
-    assert training["distribution"] == config.path.sampler == "any_path_v8"  # from scratch on v8, no earlier leg
-    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60  # the 60-minute aim
-    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
-
-
-def test_the_light_touch_ur5_tracker_was_trained_in_one_60_minute_leg_on_v9():
-    tracker = load_tracker("ur5_any_path_sincos_touch_60min")
-    config = tracker.env_config
-    assert config.observation_terms[0] == "joint_pos_sincos" and config.reward == "log_distance"
-    training = tracker.shipped_benchmark["training"]
-    assert training["continued_from"] is None and training["gradient_steps"] == 2 and training["num_envs"] == 8
-    assert training["distribution"] == config.path.sampler == "any_path_v9"  # v8 + scenes a link touches lightly
+    assert training["distribution"] == config.path.sampler == distribution  # from scratch, no earlier leg
     assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60  # the 60-minute aim
     assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
