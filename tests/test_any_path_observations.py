@@ -76,3 +76,21 @@ def test_paper_observation_unchanged_by_the_new_terms():
     env = SampledPathEnv({"robot": "ur5", "control_mode": "velocity"},
                          path_source=FixedPath(DesiredPath.one_point_per_step(np.zeros((2, 3)), name="dummy")))
     assert env.observation_space.shape == (15,)
+
+
+def test_joint_pos_ref_delta_is_the_set_point_lead_in_position_mode():
+    # Position mode: each action moves the PID's set-point by 0.05 rad x action from where it was; the term is
+    # that set-point minus the measured angles, so q + delta is the commanded set-point, known by hand.
+    env = SampledPathEnv({"robot": "ur5", "control_mode": "position", "observation_terms": ("joint_pos", "joint_pos_ref_delta"),
+                          "terminate_at_goal": False}, path_source=FixedPath(DesiredPath.one_point_per_step(
+                              np.zeros((20, 3)), name="dummy")))
+    obs, _ = env.reset(seed=0)
+    q0, delta0 = obs[:6], obs[6:]
+    assert np.allclose(delta0, 0.0, atol=1e-12)  # the set-point starts at the measured angles
+    action = np.array([1.0, -0.5, 0.0, 0.2, 0.0, -1.0], dtype=np.float32)
+    obs, *_ = env.step(action)
+    q1, delta1 = obs[:6], obs[6:]
+    assert np.allclose(q1 + delta1, q0 + 0.05 * action, atol=1e-9)
+    assert np.abs(delta1[0]) > 1e-4  # the arm has not fully caught up with a 0.05 rad step within one control step
+    obs, *_ = env.step(action)
+    assert np.allclose(obs[:6] + obs[6:], q0 + 0.1 * action, atol=1e-9)

@@ -241,12 +241,13 @@ def test_bit_identical_when_every_episode_draws_its_own_path_length_and_obstacle
         unregister_path_sampler("test_vector_segments")
 
 
-def test_bit_identical_with_the_general_tracking_observation_on_sampled_paths():
+@pytest.mark.parametrize("mode", ["velocity", "position"])
+def test_bit_identical_with_the_general_tracking_observation_on_sampled_paths(mode):
     # The any-path trackers' observation (look-ahead window, path velocity, previous action; base and
-    # end-effector frames) on the any_path_v1 distribution: paths of different shapes and lengths per env.
-    terms = ["joint_pos", "joint_vel", "joint_pos_sincos", "joint_vel_ref", "target_delta", "path_window", "path_window_ee",
-             "path_velocity", "path_velocity_ee", "prev_action"]
-    config = {"controller": "mujoco", "robot": "ur5", "control_mode": "velocity", "observation_terms": terms,
+    # end-effector frames; the set-point's lead) on sampled lines: paths of different lengths per env.
+    terms = ["joint_pos", "joint_vel", "joint_pos_sincos", "joint_vel_ref", "joint_pos_ref_delta", "target_delta",
+             "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action"]
+    config = {"controller": "mujoco", "robot": "ur5", "control_mode": mode, "observation_terms": terms,
               "path": {"kind": "sampler", "sampler": "lines_v1"}, "max_episode_steps": 12}
     seen = 0
     for out, single in run_side_by_side(config, seeds=[5, 6], steps=30):

@@ -63,6 +63,13 @@ def joint_pos_ref(env: PathTrackingEnv) -> np.ndarray:
     return env.reference.q_ref.copy()
 
 
+def joint_pos_ref_delta(env: PathTrackingEnv) -> np.ndarray:
+    """q_ref - q: how far the PID's position set-point leads the measured angles. Position mode's counterpart of
+    ``joint_vel_ref`` for a general tracker: the increments accumulate into q_ref, and the lag is what the PID is
+    still turning; small and bounded where q_ref itself wanders over several radians."""
+    return env.reference.q_ref - env.joint_positions()
+
+
 def joint_vel_ref(env: PathTrackingEnv) -> np.ndarray:
     """The joint velocity reference the policy's increments accumulate into (not in the paper's observation)."""
     return env.reference.dq_ref.copy()
@@ -141,6 +148,7 @@ TERMS: dict[str, tuple[TermFn, Callable[[int, int], int]]] = {
     "target_delta": (target_delta, lambda dof, d: d),
     "model_error": (model_error, lambda dof, d: d),
     "joint_pos_ref": (joint_pos_ref, lambda dof, d: dof),
+    "joint_pos_ref_delta": (joint_pos_ref_delta, lambda dof, d: dof),
     "joint_vel_ref": (joint_vel_ref, lambda dof, d: dof),
     "path_window": (path_window, lambda dof, d: len(PATH_WINDOW_OFFSETS) * d),
     "path_window_ee": (path_window_ee, lambda dof, d: len(PATH_WINDOW_OFFSETS) * d),

@@ -1,0 +1,38 @@
+# UR5, POSITION control, one general tracker for any path: ur5_any_path_sincos (reward, network, training) with the
+# paper's other action space, joint position increments (session 23). Two changes that position mode needs:
+# * max_increment 0.1 rad per 0.05 s step (2 rad/s), not the paper's 0.05 rad (1 rad/s): the path distributions hand
+#   out paths whose joints must turn at up to 0.5-0.6 of the UR5's pi rad/s (feasibility.py), which 0.05 rad cannot
+#   follow; the paper's one path is slow enough for it.
+# * joint_pos_ref_delta (q_ref - q, the set-point's lead over the measured angles) in place of joint_vel_ref, which
+#   position mode never moves: the increments accumulate into q_ref.
+# The set-point is the paper's (the whole increment at the first physics step): the batched training env implements
+# only that (env.setpoint_interpolation cubic is the single env's option, docs/physics.md).
+#   python benchmarks/train_any_path.py --config ur5_any_path_sincos_position --minutes 60 --num-envs 8 --gradient-steps 2 \
+#       --curriculum-steps 100000 --distribution any_path_v9 --validation-paths 24 --out RUN
+# What it reaches against velocity mode: docs/any-path.md, "Session 23".
+name: ur5_any_path_sincos_position
+env:
+  robot: ur5
+  control_mode: position
+  max_increment: 0.1
+  controller: mujoco
+  observation_terms: [joint_pos_sincos, joint_vel, joint_pos_ref_delta, target_delta, path_velocity, prev_action]
+  reward: log_distance
+  terminal_reward: false
+  terminate_at_goal: false
+  reset_noise: 0.2
+  payload_kg: 0.5
+  path:
+    kind: sampler
+    sampler: any_path_v1
+sac:
+  critic_layer_norm: true
+  hidden_sizes: [256, 256]
+  batch_size: 256
+  gamma: 0.95
+  learning_starts: 2000
+train:
+  backend: fast
+  total_steps: 600000
+  eval_every: 10000
+  checkpoint_every: 50000
