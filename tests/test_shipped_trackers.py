@@ -68,6 +68,17 @@ def test_the_60_minute_ur5_trackers_on_v8_and_v9_were_trained_in_one_leg(name, d
     assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
 
+def test_the_position_mode_ur5_tracker_commands_position_increments_and_observes_the_set_point_lead():
+    tracker = load_tracker("ur5_any_path_sincos_position_60min")
+    config = tracker.env_config
+    assert config.control_mode == "position" and config.resolved_max_increment == 0.1
+    assert "joint_pos_ref_delta" in config.observation_terms and "joint_vel_ref" not in config.observation_terms
+    training = tracker.shipped_benchmark["training"]
+    assert training["continued_from"] is None and training["distribution"] == config.path.sampler == "any_path_v9"
+    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+
+
 def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths():
     tracker = load_tracker("ur5_any_path_sincos_long")
     training = tracker.shipped_benchmark["training"]
@@ -126,7 +137,7 @@ def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_i
 @pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05",
                                   "ur5_any_path_sincos_utd025", "ur5_any_path_sincos_long",
                                   "ur5_any_path_sincos_near_axis", "ur5_any_path_sincos_60min",
-                                  "ur5_any_path_sincos_touch_60min"])
+                                  "ur5_any_path_sincos_touch_60min", "ur5_any_path_sincos_position_60min"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])
