@@ -9,7 +9,9 @@
 # only that (env.setpoint_interpolation cubic is the single env's option, docs/physics.md).
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos_position --minutes 60 --num-envs 8 --gradient-steps 2 \
 #       --curriculum-steps 100000 --distribution any_path_v9 --validation-paths 24 --out RUN
-# What it reaches against velocity mode: docs/any-path.md, "Session 23".
+# Shipped as ur5_any_path_sincos_position_60min (778k steps in 60 min): held-out v1 1.42 / 2.97 / 5.91, v2 1.50 / 2.92 /
+# 3.04, v3 1.55 / 3.58 / 3.96 mm (median / p95 / max; Jacobian IK in position mode 1.86-1.92 median); the paper's path
+# 11.5 mm. Against velocity mode: docs/any-path.md, "Session 23".
 name: ur5_any_path_sincos_position
 env:
   robot: ur5
