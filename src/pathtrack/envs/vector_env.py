@@ -309,14 +309,15 @@ class PathTrackingVectorEnv(VectorEnv):
 
     def _observations(self, position: np.ndarray, ok: np.ndarray) -> np.ndarray:
         scale = self.config.target_scale
+        q = self.physics.qpos[:, self._qpos_adr]  # gathered once: three terms read the measured angles
         parts = []
         for term in self.observation_terms:
             if term == "joint_pos":
-                parts.append(self.physics.qpos[:, self._qpos_adr])
+                parts.append(q)
             elif term == "joint_vel":
                 parts.append(self.physics.qvel[:, self._dof_adr])
             elif term == "joint_pos_sincos":
-                parts.append(observations.sin_cos(self.physics.qpos[:, self._qpos_adr]))
+                parts.append(observations.sin_cos(q))
             elif term == "ee_pos":
                 parts.append(scale * position)
             elif term == "target_pos":
@@ -326,7 +327,7 @@ class PathTrackingVectorEnv(VectorEnv):
             elif term == "joint_pos_ref":
                 parts.append(self.q_ref)
             elif term == "joint_pos_ref_delta":
-                parts.append(self.q_ref - self.physics.qpos[:, self._qpos_adr])
+                parts.append(self.q_ref - q)
             elif term == "joint_vel_ref":
                 parts.append(self.dq_ref)
             elif term in ("path_window", "path_window_ee"):
