@@ -56,6 +56,7 @@ def test_the_60_minute_ur5_tracker_was_trained_in_one_leg_at_a_quarter_update_pe
 @pytest.mark.parametrize("name, distribution", [
     ("ur5_any_path_sincos_60min", "any_path_v8"),  # with paths past the base axis
     ("ur5_any_path_sincos_touch_60min", "any_path_v9"),  # v8 + scenes a link touches lightly
+    ("ur5_any_path_sincos_position_60min", "any_path_v9"),  # the same, in position mode
 ])
 def test_the_60_minute_ur5_trackers_on_v8_and_v9_were_trained_in_one_leg(name, distribution):
     tracker = load_tracker(name)
@@ -73,10 +74,6 @@ def test_the_position_mode_ur5_tracker_commands_position_increments_and_observes
     config = tracker.env_config
     assert config.control_mode == "position" and config.resolved_max_increment == 0.1
     assert "joint_pos_ref_delta" in config.observation_terms and "joint_vel_ref" not in config.observation_terms
-    training = tracker.shipped_benchmark["training"]
-    assert training["continued_from"] is None and training["distribution"] == config.path.sampler == "any_path_v9"
-    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60
-    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
 
 
 def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths():
