@@ -1,0 +1,37 @@
+# iiwa 7, POSITION control, one general tracker for any path: iiwa7_any_path_sincos (reward, network, training) with
+# the paper's other action space, joint position increments into the PID's set-point (session 24), and the two
+# changes the UR5's position config makes (ur5_any_path_sincos_position, docs/any-path.md "Session 23"):
+# * max_increment 0.1 rad per 0.05 s step (2 rad/s), not the paper's 0.05 rad (1 rad/s): the distributions accept
+#   paths whose joints turn at up to half their velocity limits (0.86-1.57 rad/s on the iiwa, feasibility.py), which
+#   1 rad/s cannot follow on joints A5-A7; one value for both arms (a step may ask A1/A2 for more than their 1.71
+#   rad/s: the set-point is clamped to the joint ranges only, and the PID's torque limits bound how fast it follows).
+# * joint_pos_ref_delta (q_ref - q) in place of joint_vel_ref, which position mode never moves.
+# The set-point is the paper's (the whole increment at the first physics step), the only one the batched env has.
+#   python benchmarks/train_any_path.py --config iiwa7_any_path_sincos_position --minutes 60 --num-envs 8 \
+#       --gradient-steps 2 --curriculum-steps 100000 --distribution any_path_v6 --validation-paths 24 --out RUN
+name: iiwa7_any_path_sincos_position
+env:
+  robot: iiwa7
+  control_mode: position
+  max_increment: 0.1
+  controller: mujoco
+  observation_terms: [joint_pos_sincos, joint_vel, joint_pos_ref_delta, target_delta, path_velocity, prev_action]
+  reward: log_distance
+  terminal_reward: false
+  terminate_at_goal: false
+  reset_noise: 0.2
+  payload_kg: 0.5
+  path:
+    kind: sampler
+    sampler: any_path_v1
+sac:
+  critic_layer_norm: true
+  hidden_sizes: [256, 256]
+  batch_size: 256
+  gamma: 0.95
+  learning_starts: 2000
+train:
+  backend: fast
+  total_steps: 600000
+  eval_every: 10000
+  checkpoint_every: 50000
