@@ -72,6 +72,15 @@ BIT_IDENTITY_CASES = [
          "reward_linear_weight": 7.0, "max_episode_steps": 15},
         id="ur5-velocity-log-linear-distance",
     ),
+    pytest.param(  # env.setpoint_interpolation: per-substep set-points and their rates planned on rows
+        {"robot": "ur5", "control_mode": "position", "setpoint_interpolation": "cubic", "max_episode_steps": 12},
+        id="ur5-position-cubic-setpoints",
+    ),
+    pytest.param(
+        {"robot": "iiwa7", "control_mode": "position", "setpoint_interpolation": "linear", "max_increment": 0.1,
+         "max_episode_steps": 10},
+        id="iiwa7-position-linear-setpoints",
+    ),
     pytest.param(
         {"robot": "two_link", "control_mode": "position", "discrete_actions": True, "max_episode_steps": 10},
         id="two_link-discrete",

@@ -153,8 +153,9 @@ def test_integrator_option_sets_mujocos_integrator_and_rk4_converges_where_euler
 
 def test_the_batched_vector_env_refuses_the_options_it_does_not_implement(monkeypatch):
     for option in ({"energy_rule": "midpoint"}, {"reward_power_weight": 0.1}, {"action_mode": "residual"},
-                   {"control_mode": "velocity", "velocity_ramp": "linear"}, {"control_mode": "position", "setpoint_interpolation": "cubic"}):
-        key = next(k for k in option if k != "control_mode")
+                   {"control_mode": "velocity", "velocity_ramp": "linear"},
+                   {"control_mode": "position", "setpoint_interpolation": "cubic", "derivative_on": "measurement"}):
+        key = next(k for k in option if k not in ("control_mode", "setpoint_interpolation"))
         with pytest.raises(ConfigError, match=f"env.{key}"):
             PathTrackingVectorEnv({"robot": "ur5", "controller": "mujoco", **option}, num_envs=2)
     # A term added to the single env but not to the batch is refused by name, before any step.
@@ -166,6 +167,9 @@ def test_the_batched_vector_env_refuses_the_options_it_does_not_implement(monkey
                                "observation_terms": ["joint_pos", "joint_vel", "joint_pos_squared"]}, num_envs=2)
     # An option the other mode ignores is not a reason to refuse.
     PathTrackingVectorEnv({"robot": "ur5", "controller": "mujoco", "control_mode": "velocity",
+                           "setpoint_interpolation": "cubic"}, num_envs=2)
+    # Interpolated position set-points are batched (tests/test_vector_env.py, bit for bit).
+    PathTrackingVectorEnv({"robot": "ur5", "controller": "mujoco", "control_mode": "position",
                            "setpoint_interpolation": "cubic"}, num_envs=2)
 
 

@@ -6,7 +6,7 @@
 #   1 rad/s cannot follow on joints A5-A7; one value for both arms (a step may ask A1/A2 for more than their 1.71
 #   rad/s: the set-point is clamped to the joint ranges only, and the PID's torque limits bound how fast it follows).
 # * joint_pos_ref_delta (q_ref - q) in place of joint_vel_ref, which position mode never moves.
-# The set-point is the paper's (the whole increment at the first physics step), the only one the batched env has.
+# The set-point is the paper's (the whole increment at the first physics step), as in the UR5's position config.
 #   python benchmarks/train_any_path.py --config iiwa7_any_path_sincos_position --minutes 60 --num-envs 8 \
 #       --gradient-steps 2 --curriculum-steps 100000 --distribution any_path_v6 --validation-paths 24 --out RUN
 name: iiwa7_any_path_sincos_position

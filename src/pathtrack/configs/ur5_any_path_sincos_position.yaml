@@ -5,8 +5,8 @@
 #   follow; the paper's one path is slow enough for it.
 # * joint_pos_ref_delta (q_ref - q, the set-point's lead over the measured angles) in place of joint_vel_ref, which
 #   position mode never moves: the increments accumulate into q_ref.
-# The set-point is the paper's (the whole increment at the first physics step): the batched training env implements
-# only that (env.setpoint_interpolation cubic is the single env's option, docs/physics.md).
+# The set-point is the paper's (the whole increment at the first physics step), the only one the batched training env
+# had in session 23; since session 24 it also batches env.setpoint_interpolation linear / cubic (docs/physics.md).
 #   python benchmarks/train_any_path.py --config ur5_any_path_sincos_position --minutes 60 --num-envs 8 --gradient-steps 2 \
 #       --curriculum-steps 100000 --distribution any_path_v9 --validation-paths 24 --out RUN
 # Shipped as ur5_any_path_sincos_position_60min (778k steps in 60 min): held-out v1 1.42 / 2.97 / 5.91, v2 1.50 / 2.92 /

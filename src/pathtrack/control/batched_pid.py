@@ -69,6 +69,11 @@ class BatchedMujocoPID:
         if model.nu != len(acts) or np.any(model.actuator_plugin[acts] < 0):
             raise ValueError("the model needs exactly one mujoco.pid actuator per joint (see add_pid_actuators)")
         self._ctrl = acts
+        # Position mode built with setpoint_feedforward (interpolated set-points): the set-point is an integrator's
+        # activation, as in MujocoPID.
+        self.position_feedforward = not self.velocity and bool(
+            np.all(model.actuator_dyntype[acts] == mujoco.mjtDyn.mjDYN_INTEGRATOR)
+        )
         # The integrator's state is the actuator's last activation, after the plugin's integral.
         self._setpoint = model.actuator_actadr[acts] + model.actuator_actnum[acts] - 1
         self._torque_adr = np.array([model.sensor_adr[model.sensor(TORQUE_SENSOR_PREFIX + j).id] for j in joint_names])
@@ -105,12 +110,29 @@ class BatchedMujocoPID:
         """Re-read the models after one was edited in place (e.g. a payload change)."""
         self.batch.set_models(self.models)
 
-    def step(self, q_ref: np.ndarray, dq_ref: np.ndarray) -> np.ndarray:
+    def step(
+        self,
+        q_ref: np.ndarray,
+        dq_ref: np.ndarray,
+        setpoints: np.ndarray | None = None,
+        setpoint_rates: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Track the (N, dof) references for ``substeps`` physics steps; return each simulation's most contacts.
 
         In velocity mode ``q_ref`` / ``dq_ref`` are updated in place as :meth:`MujocoPID.step`
         updates a single reference (set-point integrated, ``dq_ref`` zeroed at joint limits).
+        Position mode with interpolated set-points (a model built with ``setpoint_feedforward``):
+        ``setpoints`` / ``setpoint_rates`` (N, substeps, dof) are each simulation's planned set-point
+        and feed-forward at every substep (``IncrementalReference.setpoint_rows`` /
+        ``setpoint_rate_rows``); the integrator starts at the first row and is driven by the rates.
         """
+        if (setpoints is None) != (setpoint_rates is None):
+            raise ValueError("pass both setpoints and setpoint_rates, or neither")
+        if setpoints is not None and not self.position_feedforward:
+            raise ValueError(
+                "interpolated set-points need a position-mode model built with setpoint_feedforward "
+                "(env.setpoint_interpolation 'linear' or 'cubic' with env.derivative_on 'error')"
+            )
         if self.velocity:
             self._stop_at_limits(q_ref, dq_ref)
             # One physics step ahead: see pathtrack.control.mujoco_pid.
@@ -120,6 +142,13 @@ class BatchedMujocoPID:
             np.minimum(np.maximum(ahead, self.lower, out=ahead), self.upper, out=ahead)
             self._act[:, self._setpoint] = ahead
             self._control[:, :, self._ctrl] = dq_ref[:, None, :]
+        elif self.position_feedforward:
+            if setpoints is not None:
+                self._act[:, self._setpoint] = setpoints[:, 0, :]
+                self._control[:, :, self._ctrl] = setpoint_rates
+            else:
+                self._act[:, self._setpoint] = q_ref
+                self._control[:, :, self._ctrl] = 0.0
         else:
             self._control[:, :, self._ctrl] = q_ref[:, None, :]
         # The single controller's rollout starts every call with cleared warning counters.

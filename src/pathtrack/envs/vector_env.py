@@ -41,7 +41,7 @@ from gymnasium.vector.utils import batch_space
 
 from pathtrack.config import ConfigError, EnvConfig, validate
 from pathtrack.control.batched_pid import BatchedMujocoPID
-from pathtrack.control.references import ControlMode
+from pathtrack.control.references import ControlMode, interpolation_basis
 from pathtrack.envs import observations
 from pathtrack.envs.factory import make_env
 from pathtrack.envs.rewards import terminal_bonus
@@ -72,7 +72,6 @@ BATCHED_OBSERVATION_TERMS = (
 #: acts inside ``PathTrackingEnv.step`` (or a wrapper that ``make_env`` adds), which the batched
 #: step replaces: left unchecked, the batch would silently run the paper's default instead.
 _UNBATCHED_OPTIONS = {
-    "setpoint_interpolation": "none",  # position mode only (velocity mode ignores it)
     "velocity_ramp": "none",  # velocity mode only (position mode ignores it)
     "derivative_on": "error",
     "energy_rule": "end_of_step",
@@ -85,7 +84,7 @@ _UNBATCHED_OPTIONS = {
 
 def _refuse_unbatched_options(cfg: EnvConfig) -> None:
     """A clear error, before anything is built, for options the batched physics would ignore."""
-    ignored = "velocity_ramp" if cfg.control_mode is ControlMode.POSITION else "setpoint_interpolation"
+    ignored = "velocity_ramp" if cfg.control_mode is ControlMode.POSITION else None
     differing = [f"env.{key} = {getattr(cfg, key)!r} (batched: {value!r})" for key, value in _UNBATCHED_OPTIONS.items()
                  if key != ignored and getattr(cfg, key) != value]
     if cfg.randomization.enabled:
@@ -154,6 +153,15 @@ class PathTrackingVectorEnv(VectorEnv):
         self.max_increment = first.reference.max_increment
         self.lower, self.upper = first.reference.lower, first.reference.upper
         self.velocity_limit = first.reference.velocity_limit
+        # Position mode with env.setpoint_interpolation: each step's set-points are planned per substep, as
+        # IncrementalReference._plan_segment plans them, on (N, substeps, dof) rows.
+        self.interpolating = first.reference.interpolating
+        if self.interpolating:
+            basis = interpolation_basis(cfg.setpoint_interpolation, first.substeps)
+            self._a, self._b, self._da, self._db = (w[None, :, None] for w in basis)
+            self.segment_end_velocity = np.zeros((num_envs, self.dof))
+            self.setpoint_rows = np.zeros((num_envs, first.substeps, self.dof))
+            self.setpoint_rate_rows = np.zeros((num_envs, first.substeps, self.dof))
         self.discrete_table = first.discrete_table
         self._held = first.held_joints  # env.held_joints: action entries ignored
         self.observation_terms = first.observation_terms
@@ -209,7 +217,10 @@ class PathTrackingVectorEnv(VectorEnv):
             increments = increments.copy()  # the caller's actions, or rows of the shared discrete table
             increments[:, self._held] = 0.0
         self._apply(increments)
-        contacts = self.physics.step(self.q_ref, self.dq_ref)
+        if self.interpolating:
+            contacts = self.physics.step(self.q_ref, self.dq_ref, self.setpoint_rows, self.setpoint_rate_rows)
+        else:
+            contacts = self.physics.step(self.q_ref, self.dq_ref)
         return self._finish(contacts)
 
     def close_extras(self, **kwargs: Any) -> None:
@@ -237,14 +248,32 @@ class PathTrackingVectorEnv(VectorEnv):
         self.last_action[:] = applied
         increment = self.max_increment * applied
         if self.position_mode:
+            if self.interpolating:
+                start = self.q_ref.copy()
             increment += self.q_ref
             np.minimum(np.maximum(increment, self.lower, out=increment), self.upper, out=self.q_ref)
+            if self.interpolating:
+                self._plan_segments(start)
         else:
             increment += self.dq_ref
             np.minimum(np.maximum(increment, -self.velocity_limit, out=increment), self.velocity_limit, out=self.dq_ref)
             if self.anchor_to_measured:
                 q = self.physics.qpos[:, self._qpos_adr]
                 np.minimum(np.maximum(q, self.lower, out=self.q_ref), self.upper, out=self.q_ref)
+
+    def _plan_segments(self, start: np.ndarray) -> None:
+        # IncrementalReference._plan_segment on rows, with the same floating-point operations in the same order.
+        delta = self.q_ref - start
+        v0 = self.segment_end_velocity
+        carried = self.control_dt * v0
+        rows = self.setpoint_rows
+        np.add(start[:, None, :], self._a * delta[:, None, :], out=rows)
+        rows += self._b * carried[:, None, :]
+        np.minimum(np.maximum(rows, self.lower, out=rows), self.upper, out=rows)
+        rates = self.setpoint_rate_rows
+        np.multiply(self._da * delta[:, None, :], 1.0 / self.control_dt, out=rates)
+        rates += self._db * v0[:, None, :]
+        np.multiply(delta, 1.0 / self.control_dt, out=self.segment_end_velocity)
 
     # --- phase 3: energy, reward, termination, observation, info (PathTrackingEnv.step on rows) -
     def _finish(self, contacts: np.ndarray):
@@ -403,6 +432,8 @@ class PathTrackingVectorEnv(VectorEnv):
         self.q_ref[i] = env.reference.q_ref
         self.dq_ref[i] = env.reference.dq_ref
         self.last_action[i] = env.last_action
+        if self.interpolating:
+            self.segment_end_velocity[i] = env.reference.segment_end_velocity
         self.step_count[i] = 0
         self.energy[i] = 0.0
         self.energy_abs[i] = 0.0
