@@ -119,6 +119,26 @@ def test_the_default_iiwa_tracker_observes_sines_and_cosines_and_was_trained_in_
         assert row["mean_tracking_error"] == pytest.approx(shipped["mean_tracking_error"], rel=1e-4)
 
 
+def test_the_position_mode_iiwa_tracker_was_trained_like_the_iiwa_default_and_reproduces_its_shipped_numbers():
+    tracker = load_tracker("iiwa7_any_path_sincos_position_60min")
+    config = tracker.env_config
+    assert config.robot == "iiwa7" and config.control_mode == "position" and config.resolved_max_increment == 0.1
+    assert "joint_pos_ref_delta" in config.observation_terms and "joint_vel_ref" not in config.observation_terms
+    training = tracker.shipped_benchmark["training"]
+    assert training["continued_from"] is None and training["gradient_steps"] == 2 and training["num_envs"] == 8
+    assert training["distribution"] == config.path.sampler == "any_path_v6"  # the iiwa default's distribution
+    assert training["total_wall_time_s"] == training["wall_time_s"] <= 60.5 * 60
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0]
+    suite = load_suite("iiwa7", tracker.shipped_benchmark["suite"])
+    env = benchmark_env(config)
+    assert env.config.control_mode == "position"  # the Jacobian IK beside it runs in position mode too
+    again = track_paths(env, {"policy": ActorTracker(tracker.actor)}, suite.paths[:2])["policy"]
+    for row, shipped in zip(again, tracker.shipped_benchmark["per_path"]["policy"][:2]):
+        assert row["path"] == shipped["path"]
+        assert row["mean_tracking_error"] == pytest.approx(shipped["mean_tracking_error"], rel=1e-4)
+        assert row["final_distance"] == pytest.approx(shipped["final_distance"], rel=1e-4)
+
+
 def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_in_two_legs():
     tracker = load_tracker("ur5_any_path_sincos")
     config = tracker.env_config
