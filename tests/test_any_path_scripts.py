@@ -252,3 +252,24 @@ def test_validation_can_keep_only_the_draws_the_jacobian_ik_follows(tmp_path, ca
     with pytest.raises(SystemExit) as stop:
         script.main([*common, "--ik-trackable", "0"])
     assert stop.value.code == 2 and "--ik-trackable must be a positive distance" in capsys.readouterr().err
+
+
+def test_position_ik_setpoint_script_reproduces_the_shipped_ik_and_measures_interpolated_set_points(tmp_path, capsys):
+    from pathtrack.pretrained import load_tracker
+
+    out = tmp_path / "ik.json"
+    result = load_script("position_ik_setpoints").main([
+        "--trackers", "iiwa7_any_path_sincos_position_60min", "--interpolations", "none", "cubic", "--suites", "v1",
+        "--json", str(out)])
+    rows = result["iiwa7_any_path_sincos_position_60min"]
+    assert json.loads(out.read_text()) == result
+    # 'none' is the env the tracker was benchmarked in: the IK's shipped per-path numbers, summarised.
+    shipped = load_tracker("iiwa7_any_path_sincos_position_60min").shipped_benchmark["per_path"]["jacobian_ik"]
+    errors = [1e3 * r["mean_tracking_error"] for r in shipped]
+    assert rows["none"]["v1"]["paths"] == len(shipped)
+    assert rows["none"]["v1"]["median"] == pytest.approx(float(np.median(errors)), rel=1e-4)
+    # Spreading the increment over the control step removes most of the IK's position-mode error (2.3 -> 0.4 mm).
+    assert rows["cubic"]["v1"]["median"] < 0.5 * rows["none"]["v1"]["median"]
+    with pytest.raises(SystemExit):
+        load_script("position_ik_setpoints").main(["--trackers", "iiwa7_any_path_sincos", "--suites", "v1"])
+    assert "velocity mode" in capsys.readouterr().err

@@ -9,6 +9,9 @@
 # The set-point is the paper's (the whole increment at the first physics step), as in the UR5's position config.
 #   python benchmarks/train_any_path.py --config iiwa7_any_path_sincos_position --minutes 60 --num-envs 8 \
 #       --gradient-steps 2 --curriculum-steps 100000 --distribution any_path_v6 --validation-paths 24 --out RUN
+# Shipped as iiwa7_any_path_sincos_position_60min (843k steps in 60 min): held-out v1 0.87 / 1.80 / 2.20, v2 0.86 / 1.80 /
+# 2.20, v3 1.11 / 2.28 / 3.67 mm (median / p95 / max; Jacobian IK in this position mode 2.19-2.71 median, with
+# interpolated set-points 0.37-0.47: benchmarks/position_ik_setpoints.py). docs/any-path.md, "Session 24".
 name: iiwa7_any_path_sincos_position
 env:
   robot: iiwa7
