@@ -159,9 +159,9 @@ class PathTrackingVectorEnv(VectorEnv):
         if self.interpolating:
             basis = interpolation_basis(cfg.setpoint_interpolation, first.substeps)
             self._a, self._b, self._da, self._db = (w[None, :, None] for w in basis)
-            self.segment_end_velocity = np.zeros((num_envs, self.dof))
-            self.setpoint_rows = np.zeros((num_envs, first.substeps, self.dof))
-            self.setpoint_rate_rows = np.zeros((num_envs, first.substeps, self.dof))
+            self.segment_end_velocity = np.zeros((self.num_envs, self.dof))
+            self.setpoint_rows = np.zeros((self.num_envs, first.substeps, self.dof))
+            self.setpoint_rate_rows = np.zeros((self.num_envs, first.substeps, self.dof))
         self.discrete_table = first.discrete_table
         self._held = first.held_joints  # env.held_joints: action entries ignored
         self.observation_terms = first.observation_terms
