@@ -84,6 +84,36 @@ def interpolation_basis(kind: str, substeps: int) -> tuple[np.ndarray, np.ndarra
     return a[:n], b[:n], da, db
 
 
+def plan_segment(
+    start: np.ndarray,
+    end: np.ndarray,
+    start_velocity: np.ndarray,
+    basis: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    control_dt: float,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    rows: np.ndarray,
+    rates: np.ndarray,
+    end_velocity: np.ndarray,
+) -> None:
+    """One control step's interpolated set-points from ``start`` to ``end`` (..., dof), written in place.
+
+    ``rows`` / ``rates`` (..., substeps, dof): the set-point and its feed-forward at each substep
+    (:func:`interpolation_basis` weights, set-points clamped to the joint range); ``end_velocity``
+    (..., dof): the segment's mean velocity, where the next segment starts. Leading dimensions batch
+    environments (the vector env); the operations per element are the same either way.
+    """
+    a, b, da, db = (w[:, None] for w in basis)
+    delta = end - start
+    carried = control_dt * start_velocity
+    np.add(start[..., None, :], a * delta[..., None, :], out=rows)
+    rows += b * carried[..., None, :]
+    np.minimum(np.maximum(rows, lower, out=rows), upper, out=rows)
+    np.multiply(da * delta[..., None, :], 1.0 / control_dt, out=rates)
+    rates += db * start_velocity[..., None, :]
+    np.multiply(delta, 1.0 / control_dt, out=end_velocity)
+
+
 class IncrementalReference:
     """Joint position/velocity reference that a normalised action increments once per control step."""
 
@@ -133,7 +163,7 @@ class IncrementalReference:
             self.setpoint_rate_rows = np.zeros((n, dof))  # the feed-forward at each substep
             self._substep = 0
         if self.interpolating:
-            self._a, self._b, self._da, self._db = interpolation_basis(interpolation, substeps)
+            self._basis = interpolation_basis(interpolation, substeps)
             self.segment_end_velocity = np.zeros(dof)
             self.setpoint_q, self.setpoint_dq = np.zeros(dof), np.zeros(dof)
         elif self.ramping:
@@ -210,18 +240,9 @@ class IncrementalReference:
 
     def _plan_segment(self, start: np.ndarray) -> None:
         """The set-points and feed-forward of this control step, from ``start`` to the new ``q_ref``."""
-        delta = self.q_ref - start
-        v0 = self.segment_end_velocity
-        carried = self.control_dt * v0
-        rows = self.setpoint_rows
-        np.add(start, np.outer(self._a, delta), out=rows)
-        rows += np.outer(self._b, carried)
-        np.minimum(np.maximum(rows, self.lower, out=rows), self.upper, out=rows)
-        rates = self.setpoint_rate_rows
-        np.multiply(np.outer(self._da, delta), 1.0 / self.control_dt, out=rates)
-        rates += np.outer(self._db, v0)
         # The segment ends at q_ref moving at its mean velocity: the next segment starts from it.
-        np.multiply(delta, 1.0 / self.control_dt, out=self.segment_end_velocity)
+        plan_segment(start, self.q_ref, self.segment_end_velocity, self._basis, self.control_dt, self.lower,
+                     self.upper, self.setpoint_rows, self.setpoint_rate_rows, self.segment_end_velocity)
         self._substep = 0
 
     def advance(self, dt: float) -> None:

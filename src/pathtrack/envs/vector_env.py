@@ -41,7 +41,7 @@ from gymnasium.vector.utils import batch_space
 
 from pathtrack.config import ConfigError, EnvConfig, validate
 from pathtrack.control.batched_pid import BatchedMujocoPID
-from pathtrack.control.references import ControlMode, interpolation_basis
+from pathtrack.control.references import ControlMode, interpolation_basis, plan_segment
 from pathtrack.envs import observations
 from pathtrack.envs.factory import make_env
 from pathtrack.envs.rewards import terminal_bonus
@@ -154,11 +154,10 @@ class PathTrackingVectorEnv(VectorEnv):
         self.lower, self.upper = first.reference.lower, first.reference.upper
         self.velocity_limit = first.reference.velocity_limit
         # Position mode with env.setpoint_interpolation: each step's set-points are planned per substep, as
-        # IncrementalReference._plan_segment plans them, on (N, substeps, dof) rows.
+        # IncrementalReference plans them (plan_segment), on (N, substeps, dof) rows.
         self.interpolating = first.reference.interpolating
         if self.interpolating:
-            basis = interpolation_basis(cfg.setpoint_interpolation, first.substeps)
-            self._a, self._b, self._da, self._db = (w[None, :, None] for w in basis)
+            self._basis = interpolation_basis(cfg.setpoint_interpolation, first.substeps)
             self.segment_end_velocity = np.zeros((self.num_envs, self.dof))
             self.setpoint_rows = np.zeros((self.num_envs, first.substeps, self.dof))
             self.setpoint_rate_rows = np.zeros((self.num_envs, first.substeps, self.dof))
@@ -262,18 +261,8 @@ class PathTrackingVectorEnv(VectorEnv):
                 np.minimum(np.maximum(q, self.lower, out=self.q_ref), self.upper, out=self.q_ref)
 
     def _plan_segments(self, start: np.ndarray) -> None:
-        # IncrementalReference._plan_segment on rows, with the same floating-point operations in the same order.
-        delta = self.q_ref - start
-        v0 = self.segment_end_velocity
-        carried = self.control_dt * v0
-        rows = self.setpoint_rows
-        np.add(start[:, None, :], self._a * delta[:, None, :], out=rows)
-        rows += self._b * carried[:, None, :]
-        np.minimum(np.maximum(rows, self.lower, out=rows), self.upper, out=rows)
-        rates = self.setpoint_rate_rows
-        np.multiply(self._da * delta[:, None, :], 1.0 / self.control_dt, out=rates)
-        rates += self._db * v0[:, None, :]
-        np.multiply(delta, 1.0 / self.control_dt, out=self.segment_end_velocity)
+        plan_segment(start, self.q_ref, self.segment_end_velocity, self._basis, self.control_dt, self.lower,
+                     self.upper, self.setpoint_rows, self.setpoint_rate_rows, self.segment_end_velocity)
 
     # --- phase 3: energy, reward, termination, observation, info (PathTrackingEnv.step on rows) -
     def _finish(self, contacts: np.ndarray):
