@@ -70,6 +70,9 @@ def test_end_effector_frame_terms_rotate_the_base_frame_ones():
     velocity_local = TERMS["path_velocity_ee"][0](env)
     assert np.allclose(rotation @ velocity_local, TERMS["path_velocity"][0](env), atol=1e-9)
     assert not np.allclose(local, base)  # the UR5's flange is not aligned with the base at home
+    delta_local = TERMS["target_delta_ee"][0](env)
+    assert np.allclose(rotation @ delta_local, TERMS["target_delta"][0](env), atol=1e-9)
+    assert np.linalg.norm(delta_local) > 1e-3 and not np.allclose(delta_local, TERMS["target_delta"][0](env))
 
 
 def test_paper_observation_unchanged_by_the_new_terms():

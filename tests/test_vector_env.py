@@ -255,7 +255,7 @@ def test_bit_identical_with_the_general_tracking_observation_on_sampled_paths(mo
     # The any-path trackers' observation (look-ahead window, path velocity, previous action; base and
     # end-effector frames; the set-point's lead) on sampled lines: paths of different lengths per env.
     terms = ["joint_pos", "joint_vel", "joint_pos_sincos", "joint_vel_ref", "joint_pos_ref_delta", "target_delta",
-             "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action"]
+             "target_delta_ee", "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action"]
     config = {"controller": "mujoco", "robot": "ur5", "control_mode": mode, "observation_terms": terms,
               "path": {"kind": "sampler", "sampler": "lines_v1"}, "max_episode_steps": 12}
     seen = 0

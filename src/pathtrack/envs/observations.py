@@ -133,6 +133,12 @@ def path_velocity_ee(env: PathTrackingEnv) -> np.ndarray:
     return env.config.target_scale * _to_ee_frame(env, _path_velocity(env))
 
 
+def target_delta_ee(env: PathTrackingEnv) -> np.ndarray:
+    """``target_delta`` (p* - p) in the end-effector site's frame: with ``path_velocity_ee`` the whole task seen from
+    the tool, the frame in which the error a wrist joint corrects does not depend on where the arm is."""
+    return env.config.target_scale * _to_ee_frame(env, env.next_target() - env.end_point())
+
+
 def prev_action(env: PathTrackingEnv) -> np.ndarray:
     """The previous step's normalised action in [-1, 1] (zeros right after reset)."""
     return env.last_action.copy()
@@ -146,6 +152,7 @@ TERMS: dict[str, tuple[TermFn, Callable[[int, int], int]]] = {
     "ee_pos": (ee_pos, lambda dof, d: d),
     "target_pos": (target_pos, lambda dof, d: d),
     "target_delta": (target_delta, lambda dof, d: d),
+    "target_delta_ee": (target_delta_ee, lambda dof, d: d),
     "model_error": (model_error, lambda dof, d: d),
     "joint_pos_ref": (joint_pos_ref, lambda dof, d: dof),
     "joint_pos_ref_delta": (joint_pos_ref_delta, lambda dof, d: dof),

@@ -64,7 +64,7 @@ INFO_KEYS = (
 
 #: The observation terms :meth:`PathTrackingVectorEnv._observations` computes on (N, ...) rows.
 BATCHED_OBSERVATION_TERMS = (
-    "joint_pos", "joint_vel", "joint_pos_sincos", "ee_pos", "target_pos", "target_delta", "joint_pos_ref", "joint_pos_ref_delta",
+    "joint_pos", "joint_vel", "joint_pos_sincos", "ee_pos", "target_pos", "target_delta", "target_delta_ee", "joint_pos_ref", "joint_pos_ref_delta",
     "joint_vel_ref", "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action",
 )
 
@@ -340,8 +340,11 @@ class PathTrackingVectorEnv(VectorEnv):
                 parts.append(scale * position)
             elif term == "target_pos":
                 parts.append(scale * self._targets(self._lookahead(self.step_count + 1)))
-            elif term == "target_delta":
-                parts.append(scale * (self._targets(self._lookahead(self.step_count + 1)) - position))
+            elif term in ("target_delta", "target_delta_ee"):
+                delta = self._targets(self._lookahead(self.step_count + 1)) - position
+                if term == "target_delta_ee":
+                    delta = self._to_ee_frame(delta[:, None, :])[:, 0]
+                parts.append(scale * delta)
             elif term == "joint_pos_ref":
                 parts.append(self.q_ref)
             elif term == "joint_pos_ref_delta":
