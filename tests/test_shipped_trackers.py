@@ -76,6 +76,18 @@ def test_the_position_mode_ur5_tracker_commands_position_increments_and_observes
     assert "joint_pos_ref_delta" in config.observation_terms and "joint_vel_ref" not in config.observation_terms
 
 
+def test_the_end_effector_frame_ur5_tracker_sees_the_path_from_the_tool_and_was_trained_like_the_touch_one():
+    tracker, touch = load_tracker("ur5_any_path_sincos_ee_frame"), load_tracker("ur5_any_path_sincos_touch_60min")
+    config = tracker.env_config
+    assert config.observation_terms == ("joint_pos_sincos", "joint_vel", "joint_vel_ref", "target_delta_ee",
+                                        "path_velocity_ee", "prev_action")
+    assert config.model_copy(update={"observation_terms": touch.env_config.observation_terms}) == touch.env_config
+    training = tracker.shipped_benchmark["training"]
+    assert training["continued_from"] is None and training["distribution"] == config.path.sampler == "any_path_v9"
+    assert training["steps"] == 872936  # the touch tracker's count: an ablation at equal steps, shipped by its rule
+    assert tracker.actor.obs_dim == benchmark_env(config).observation_space.shape[0] == 36
+
+
 def test_the_long_path_ur5_tracker_continued_the_60_minute_one_on_long_rrt_paths():
     tracker = load_tracker("ur5_any_path_sincos_long")
     training = tracker.shipped_benchmark["training"]
@@ -154,7 +166,8 @@ def test_the_session_16_ur5_tracker_observes_sines_and_cosines_and_was_trained_i
 @pytest.mark.parametrize("name", ["ur5_any_path", "ur5_any_path_log", "ur5_any_path_sincos", "ur5_any_path_sincos_utd05",
                                   "ur5_any_path_sincos_utd025", "ur5_any_path_sincos_long",
                                   "ur5_any_path_sincos_near_axis", "ur5_any_path_sincos_60min",
-                                  "ur5_any_path_sincos_touch_60min", "ur5_any_path_sincos_position_60min"])
+                                  "ur5_any_path_sincos_touch_60min", "ur5_any_path_sincos_position_60min",
+                                  "ur5_any_path_sincos_ee_frame"])
 def test_shipped_benchmark_numbers_are_what_the_tracker_does(name):
     tracker = load_tracker(name)
     suite = load_suite("ur5", tracker.shipped_benchmark["suite"])
