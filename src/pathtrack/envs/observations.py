@@ -46,9 +46,13 @@ def target_pos(env: PathTrackingEnv) -> np.ndarray:
     return env.config.target_scale * env.next_target()
 
 
+def _target_delta(env: PathTrackingEnv) -> np.ndarray:
+    return env.next_target() - env.end_point()
+
+
 def target_delta(env: PathTrackingEnv) -> np.ndarray:
     """p* - p: the displacement from the end point to the next judged path point (the paper's Delta x, y, z)."""
-    return env.config.target_scale * (env.next_target() - env.end_point())
+    return env.config.target_scale * _target_delta(env)
 
 
 def model_error(env: PathTrackingEnv) -> np.ndarray:
@@ -134,9 +138,8 @@ def path_velocity_ee(env: PathTrackingEnv) -> np.ndarray:
 
 
 def target_delta_ee(env: PathTrackingEnv) -> np.ndarray:
-    """``target_delta`` (p* - p) in the end-effector site's frame: with ``path_velocity_ee`` the whole task seen from
-    the tool, the frame in which the error a wrist joint corrects does not depend on where the arm is."""
-    return env.config.target_scale * _to_ee_frame(env, env.next_target() - env.end_point())
+    """``target_delta`` (p* - p) in the end-effector site's frame; with ``path_velocity_ee``, the path seen from the tool."""
+    return env.config.target_scale * _to_ee_frame(env, _target_delta(env))
 
 
 def prev_action(env: PathTrackingEnv) -> np.ndarray:

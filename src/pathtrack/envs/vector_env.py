@@ -64,8 +64,8 @@ INFO_KEYS = (
 
 #: The observation terms :meth:`PathTrackingVectorEnv._observations` computes on (N, ...) rows.
 BATCHED_OBSERVATION_TERMS = (
-    "joint_pos", "joint_vel", "joint_pos_sincos", "ee_pos", "target_pos", "target_delta", "target_delta_ee", "joint_pos_ref", "joint_pos_ref_delta",
-    "joint_vel_ref", "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action",
+    "joint_pos", "joint_vel", "joint_pos_sincos", "ee_pos", "target_pos", "target_delta", "target_delta_ee", "joint_pos_ref",
+    "joint_pos_ref_delta", "joint_vel_ref", "path_window", "path_window_ee", "path_velocity", "path_velocity_ee", "prev_action",
 )
 
 #: EnvConfig options the batched step does not implement, with the value it does implement. Each
